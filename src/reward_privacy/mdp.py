@@ -1,0 +1,270 @@
+"""The tabular MDP: one validated data model shared by every module.
+
+Conventions (the authors' code, ``original_code.md`` section 0):
+
+- ``P[s, a, s2]`` is the transition tensor, shape (S, A, S); each row ``P[s, a, :]`` sums to 1.
+- ``reward`` is state-only, shape (S,), or state-action, shape (S, A). The reward of a step is that of
+  the pre-transition state (and action).
+- ``horizon`` H is an int >= 1 (a fixed-length episode of H steps, t = 0..H-1), or ``None`` for the
+  infinite-horizon discounted problem.
+- ``start[s]`` is the initial-state distribution.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import os
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "ATOL_STOCHASTIC",
+    "FEATURE_KINDS",
+    "TabularMDP",
+    "atomic_write_bytes",
+    "load_npz",
+    "rbf_features",
+    "save_npz",
+    "state_features",
+]
+
+ATOL_STOCHASTIC = 1e-8
+FEATURE_KINDS = ("rbf50", "onehot")
+BASELINE_KINDS = ("uniform", "zero")
+
+
+def _fmt(x: object) -> str:
+    s = repr(x)
+    return s if len(s) <= 80 else s[:77] + "..."
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class TabularMDP:
+    """A finite MDP with known model.
+
+    Attributes:
+        P: transition tensor ``P[s, a, s2]``, shape (S, A, S), rows summing to 1.
+        reward: true reward, shape (S,) (state-only) or (S, A).
+        gamma: discount in [0, 1].
+        horizon: episode length H >= 1, or None for infinite horizon.
+        start: initial-state distribution, shape (S,).
+        name: a label (environment name and seed), cosmetic.
+        grid_shape: (rows, cols) when states are cells of a grid, state id = i * cols + j.
+        baseline: how the baseline return E_hat is defined: "uniform" (the uniform policy's
+            return) or "zero" (E_hat = 0, as the authors' Frozen Lake).
+    """
+
+    P: np.ndarray
+    reward: np.ndarray
+    gamma: float
+    horizon: int | None
+    start: np.ndarray
+    name: str = ""
+    grid_shape: tuple[int, int] | None = None
+    baseline: str = "uniform"
+
+    def __post_init__(self) -> None:
+        P = np.asarray(self.P, dtype=np.float64)
+        R = np.asarray(self.reward, dtype=np.float64)
+        mu = np.asarray(self.start, dtype=np.float64)
+        if P.ndim != 3 or P.shape[0] != P.shape[2] or 0 in P.shape:
+            raise ValueError(f"P: shape {P.shape} is not allowed; expected (S, A, S) with S, A >= 1")
+        S, A, _ = P.shape
+        if not np.all(np.isfinite(P)):
+            raise ValueError("P: contains NaN or inf; every entry must be a finite probability")
+        if P.min() < 0:
+            idx = np.unravel_index(int(np.argmin(P)), P.shape)
+            raise ValueError(
+                f"P: negative probability {P[idx]!r} at [s, a, s2] = {tuple(int(i) for i in idx)}; "
+                "entries must be >= 0"
+            )
+        row = P.sum(axis=2)
+        bad = np.abs(row - 1.0) > ATOL_STOCHASTIC
+        if bad.any():
+            s, a = (int(i) for i in np.argwhere(bad)[0])
+            raise ValueError(
+                f"P: row P[{s}, {a}, :] sums to {row[s, a]!r}, not 1 (tolerance {ATOL_STOCHASTIC}); "
+                "P must be row-stochastic"
+            )
+        if R.shape not in ((S,), (S, A)):
+            raise ValueError(f"reward: shape {R.shape} is not allowed; expected ({S},) or ({S}, {A})")
+        if not np.all(np.isfinite(R)):
+            raise ValueError("reward: contains NaN or inf; rewards must be finite")
+        if mu.shape != (S,):
+            raise ValueError(f"start: shape {mu.shape} is not allowed; expected ({S},)")
+        if not np.all(np.isfinite(mu)) or mu.min() < 0 or abs(mu.sum() - 1.0) > 1e-8:
+            raise ValueError(
+                f"start: {_fmt(mu.tolist())} (sum {mu.sum()!r}) is not a distribution; "
+                "entries must be >= 0 and sum to 1"
+            )
+        try:
+            gamma = float(self.gamma)
+        except (TypeError, ValueError):
+            raise ValueError(f"gamma: {self.gamma!r} is not a number; expected a float in [0, 1]") from None
+        if not (0.0 <= gamma <= 1.0):
+            raise ValueError(f"gamma: {gamma!r} is outside the allowed range [0, 1]")
+        H = self.horizon
+        if H is not None:
+            if isinstance(H, bool) or int(H) != H:
+                raise ValueError(f"horizon: {H!r} is not an integer; expected an int >= 1 or None")
+            H = int(H)
+            if H < 1:
+                raise ValueError(f"horizon: {H!r} is not allowed; expected an int >= 1 or None (infinite)")
+        elif gamma >= 1.0:
+            raise ValueError("gamma: 1.0 with an infinite horizon (horizon=None) has no finite return")
+        if self.grid_shape is not None:
+            gs = tuple(int(x) for x in self.grid_shape)
+            if len(gs) != 2 or gs[0] * gs[1] != S:
+                raise ValueError(f"grid_shape: {self.grid_shape!r} does not cover S = {S} states")
+            object.__setattr__(self, "grid_shape", gs)
+        if self.baseline not in BASELINE_KINDS:
+            raise ValueError(f"baseline: {self.baseline!r} is not allowed; expected one of {BASELINE_KINDS}")
+        for arr in (P, R, mu):
+            arr.flags.writeable = False
+        object.__setattr__(self, "P", P)
+        object.__setattr__(self, "reward", R)
+        object.__setattr__(self, "start", mu)
+        object.__setattr__(self, "gamma", gamma)
+        object.__setattr__(self, "horizon", H)
+
+    # ------------------------------------------------------------------ shapes
+    @property
+    def n_states(self) -> int:
+        return int(self.P.shape[0])
+
+    @property
+    def n_actions(self) -> int:
+        return int(self.P.shape[1])
+
+    @property
+    def reward_sa(self) -> np.ndarray:
+        """The reward broadcast to (S, A)."""
+        R = self.reward
+        return np.broadcast_to(R[:, None], (self.n_states, self.n_actions)) if R.ndim == 1 else R
+
+    @property
+    def state_reward(self) -> np.ndarray:
+        """A state reward (S,): the reward itself, or its mean over actions for an (S, A) reward."""
+        return self.reward if self.reward.ndim == 1 else self.reward.mean(axis=1)
+
+    def features(self, kind: str = "rbf50") -> np.ndarray:
+        """The observation features of each state, shape (S, F) (see :func:`state_features`)."""
+        return state_features(self.n_states, kind)
+
+    def replace(self, **changes: object) -> TabularMDP:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def grid_coords(self) -> np.ndarray:
+        """(S, 2) integer (row, col) of each state; requires ``grid_shape``."""
+        if self.grid_shape is None:
+            raise ValueError(f"grid_shape: None for MDP {self.name!r}; this MDP is not a grid")
+        rows, cols = self.grid_shape
+        s = np.arange(self.n_states)
+        return np.stack([s // cols, s % cols], axis=1)
+
+    # --------------------------------------------------------------------- I/O
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        d = {
+            "P": self.P,
+            "R": self.reward,
+            "start": self.start,
+            "gamma": np.float64(self.gamma),
+            "horizon": np.int64(0 if self.horizon is None else self.horizon),
+            "name": np.str_(self.name),
+            "baseline": np.str_(self.baseline),
+        }
+        if self.grid_shape is not None:
+            d["grid_shape"] = np.asarray(self.grid_shape, dtype=np.int64)
+        return d
+
+    @classmethod
+    def from_arrays(cls, d: dict[str, np.ndarray], source: str = "arrays") -> TabularMDP:
+        missing = [k for k in ("P", "R", "start", "gamma", "horizon") if k not in d]
+        if missing:
+            raise ValueError(f"{source}: missing keys {missing}; an MDP file needs P, R, start, gamma, horizon")
+        H = int(np.asarray(d["horizon"]))
+        gs = d.get("grid_shape")
+        return cls(
+            P=np.asarray(d["P"]),
+            reward=np.asarray(d["R"]),
+            gamma=float(np.asarray(d["gamma"])),
+            horizon=None if H == 0 else H,
+            start=np.asarray(d["start"]),
+            name=str(d["name"]) if "name" in d else "",
+            grid_shape=None if gs is None else tuple(int(x) for x in np.asarray(gs)),
+            baseline=str(d["baseline"]) if "baseline" in d else "uniform",
+        )
+
+    def save(self, path: str | os.PathLike) -> None:
+        save_npz(path, **self.to_arrays())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> TabularMDP:
+        return cls.from_arrays(load_npz(path), source=str(path))
+
+
+# ---------------------------------------------------------------------- features
+def rbf_features(n_states: int, n_features: int = 50, sigma: float = 0.5) -> np.ndarray:
+    """The authors' Gaussian RBF of the state index, shape (S, n_features).
+
+    ``phi[s, k] = N(s; mu_k, sigma)`` with ``mu_k = linspace(0, S, n_features)`` (a normal density,
+    not a bump of height 1), as ``featurize(basis='gaussian')``.
+    """
+    s = np.arange(n_states, dtype=np.float64)[:, None]
+    mu = np.linspace(0.0, n_states, n_features)[None, :]
+    return np.exp(-((s - mu) ** 2) / (2 * sigma**2)) / np.sqrt(2 * np.pi * sigma**2)
+
+
+def state_features(n_states: int, kind: str = "rbf50") -> np.ndarray:
+    """State features: ``"rbf50"`` (the authors' 50 Gaussian bumps) or ``"onehot"`` (identity)."""
+    if kind == "rbf50":
+        return rbf_features(n_states)
+    if kind == "onehot":
+        return np.eye(n_states)
+    raise ValueError(f"features kind: {kind!r} is unknown; expected one of {FEATURE_KINDS}")
+
+
+# ------------------------------------------------------------------------ .npz I/O
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (temporary file in the same folder, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def save_npz(path: str | os.PathLike, **arrays: object) -> None:
+    """``np.savez`` written atomically, with deterministic bytes for the same arrays."""
+    buf = io.BytesIO()
+    # zipfile stamps member times; np.savez uses a fixed date (1980) so bytes are reproducible.
+    np.savez(buf, **{k: np.asarray(v) for k, v in arrays.items()})
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def load_npz(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[str, np.ndarray]:
+    """Load every array of an ``.npz`` file, with a clear error for a missing or corrupt file."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            out = {k: z[k] for k in z.files}
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as exc:
+        raise ValueError(f"{path}: not a readable .npz file ({type(exc).__name__}: {exc})") from None
+    missing = [k for k in required if k not in out]
+    if missing:
+        raise ValueError(f"{path}: missing keys {missing}; found {sorted(out)}")
+    return out

@@ -1,0 +1,420 @@
+"""Exact tabular solvers: (soft) value iteration, policy evaluation, occupancy measures.
+
+Pure functions over arrays; every one is vectorised over states and actions, and the finite-horizon
+ones over a leading batch of rewards (``reward[..., s, a]``) so a grid of lambda values is one call.
+
+Conventions (``original_code.md`` section 0.2, 0.3):
+
+- Finite-horizon soft VI on ``beta * r``: ``Q[H-1] = beta r``, ``V[t](s) = logsumexp_a Q[t](s, a)``,
+  ``Q[t] = beta r + gamma P V[t+1]``, ``pi[t](a|s) = exp(Q[t](s, a) - V[t](s))``. ``beta`` is the inverse
+  temperature; the paper's "optimal" planner is ``beta = 250``.
+- Occupancies are finite horizon, discounted and unnormalised:
+  ``rho[s, a] = sum_{t<H} gamma^t d_t(s) pi_t(a|s)``, total mass ``sum_{t<H} gamma^t``.
+- Returns are ``sum_{s,a} rho[s, a] r[s, a] = E[sum_{t<H} gamma^t r(s_t, a_t)]``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy.special import logsumexp
+
+from .mdp import TabularMDP
+
+__all__ = [
+    "Occupancy",
+    "SoftVI",
+    "Solution",
+    "as_reward_sa",
+    "causal_entropy",
+    "expected_return",
+    "hard_vi",
+    "occupancy",
+    "occupancy_discounted",
+    "policy_evaluation",
+    "policy_evaluation_discounted",
+    "policy_from_occupancy",
+    "solve",
+    "soft_policy_iteration",
+    "soft_vi",
+    "soft_vi_discounted",
+    "total_mass",
+    "uniform_policy",
+    "value_iteration_discounted",
+    "optimal_return",
+    "uniform_return",
+    "baseline_return",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class SoftVI:
+    """Finite-horizon soft value iteration output (leading batch dims ``...`` if given).
+
+    policy: ``pi[..., t, s, a]``, shape (..., H, S, A).
+    V: ``V[..., t, s]`` in units of ``beta * r`` (log-partition), shape (..., H, S).
+    Q: ``Q[..., t, s, a]`` (same units), shape (..., H, S, A), or None unless asked for.
+    """
+
+    policy: np.ndarray
+    V: np.ndarray
+    Q: np.ndarray | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class Occupancy:
+    """Occupancy measures of a policy.
+
+    state: ``rho_s[..., s]``, shape (..., S); state_action: ``rho_sa[..., s, a]``, shape (..., S, A).
+    Finite horizon: ``sum_{t<H} gamma^t d_t``; infinite: ``sum_t gamma^t d_t`` (mass 1/(1-gamma)).
+    """
+
+    state: np.ndarray
+    state_action: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class Solution:
+    """A planned policy with its occupancy and true return (the ``solve`` CLI's content)."""
+
+    policy: np.ndarray
+    state_occupancy: np.ndarray
+    state_action_occupancy: np.ndarray
+    expected_return: float
+
+
+# ------------------------------------------------------------------------- helpers
+def as_reward_sa(mdp: TabularMDP, reward: np.ndarray | None = None) -> np.ndarray:
+    """Broadcast a reward (..., S) or (..., S, A) to (..., S, A); None gives the MDP's reward."""
+    S, A = mdp.n_states, mdp.n_actions
+    r = mdp.reward if reward is None else np.asarray(reward, dtype=np.float64)
+    # An (S, A) suffix wins: batch state rewards (B, S) with B == S and A == S must be broadcast first.
+    if r.ndim >= 2 and r.shape[-2:] == (S, A):
+        return r
+    if r.ndim >= 1 and r.shape[-1] == S:
+        return np.broadcast_to(r[..., :, None], (*r.shape, A))
+    raise ValueError(f"reward: shape {r.shape} is not allowed; expected (..., {S}) or (..., {S}, {A})")
+
+
+def _finite_horizon(mdp: TabularMDP) -> int:
+    if mdp.horizon is None:
+        raise ValueError(
+            f"horizon: None for MDP {mdp.name!r}; this solver is finite-horizon "
+            "(use the *_discounted solvers for infinite horizon)"
+        )
+    return int(mdp.horizon)
+
+
+def _P_flat(mdp: TabularMDP) -> np.ndarray:
+    """P reshaped to (S*A, S): ``P_flat[s*A + a, s2] = P[s, a, s2]``."""
+    return mdp.P.reshape(mdp.n_states * mdp.n_actions, mdp.n_states)
+
+
+def total_mass(gamma: float, horizon: int | None) -> float:
+    """``sum_{t<H} gamma^t`` (1/(1-gamma) for infinite H): the total mass of an occupancy."""
+    if horizon is None:
+        return 1.0 / (1.0 - gamma)
+    return float(horizon) if gamma == 1.0 else (1.0 - gamma**horizon) / (1.0 - gamma)
+
+
+def uniform_policy(mdp: TabularMDP) -> np.ndarray:
+    """The uniform stationary policy, shape (S, A)."""
+    return np.full((mdp.n_states, mdp.n_actions), 1.0 / mdp.n_actions)
+
+
+# --------------------------------------------------------------- finite horizon
+def soft_vi(
+    mdp: TabularMDP,
+    reward: np.ndarray | None = None,
+    *,
+    inverse_temperature: float = 1.0,
+    return_q: bool = False,
+) -> SoftVI:
+    """Finite-horizon soft value iteration on ``inverse_temperature * reward``.
+
+    ``reward`` may carry leading batch dims, (..., S) or (..., S, A); the output then has them too.
+    Numerically stable (log-sum-exp with the max subtracted) for large inverse temperatures.
+    """
+    H = _finite_horizon(mdp)
+    S, A = mdp.n_states, mdp.n_actions
+    r = float(inverse_temperature) * as_reward_sa(mdp, reward)  # (..., S, A)
+    batch = r.shape[:-2]
+    PT = np.ascontiguousarray(_P_flat(mdp).T)  # (S, S*A): V @ PT = sum_s2 P[s, a, s2] V[s2]
+    pi = np.empty((*batch, H, S, A))
+    V = np.empty((*batch, H, S))
+    Q_all = np.empty((*batch, H, S, A)) if return_q else None
+    v_next = None
+    for t in range(H - 1, -1, -1):
+        q = r if v_next is None else r + mdp.gamma * (v_next @ PT).reshape(*batch, S, A)
+        m = q.max(axis=-1, keepdims=True)
+        z = np.exp(q - m)
+        zs = z.sum(axis=-1, keepdims=True)
+        v = m[..., 0] + np.log(zs[..., 0])
+        pi[..., t, :, :] = z / zs
+        V[..., t, :] = v
+        if Q_all is not None:
+            Q_all[..., t, :, :] = q
+        v_next = v
+    return SoftVI(policy=pi, V=V, Q=Q_all)
+
+
+def hard_vi(mdp: TabularMDP, reward: np.ndarray | None = None) -> SoftVI:
+    """Finite-horizon (hard) value iteration: a deterministic time-varying policy, ties to the lowest action.
+
+    ``V`` and ``Q`` are in reward units (not scaled).
+    """
+    H = _finite_horizon(mdp)
+    S, A = mdp.n_states, mdp.n_actions
+    r = as_reward_sa(mdp, reward)
+    batch = r.shape[:-2]
+    PT = np.ascontiguousarray(_P_flat(mdp).T)
+    pi = np.zeros((*batch, H, S, A))
+    V = np.empty((*batch, H, S))
+    Q_all = np.empty((*batch, H, S, A))
+    v_next = None
+    for t in range(H - 1, -1, -1):
+        q = r if v_next is None else r + mdp.gamma * (v_next @ PT).reshape(*batch, S, A)
+        a = q.argmax(axis=-1)
+        np.put_along_axis(pi[..., t, :, :], a[..., None], 1.0, axis=-1)
+        V[..., t, :] = np.take_along_axis(q, a[..., None], axis=-1)[..., 0]
+        Q_all[..., t, :, :] = q
+        v_next = V[..., t, :]
+    return SoftVI(policy=pi, V=V, Q=Q_all)
+
+
+def _policy_at(policy: np.ndarray, t: int, stationary: bool) -> np.ndarray:
+    return policy if stationary else policy[..., t, :, :]
+
+
+def occupancy(
+    mdp: TabularMDP, policy: np.ndarray, *, start: np.ndarray | None = None, stationary: bool | None = None
+) -> Occupancy:
+    """Finite-horizon discounted unnormalised occupancy of a policy.
+
+    ``policy`` is time-varying ``pi[..., t, s, a]`` (..., H, S, A) or stationary ``pi[..., s, a]``
+    (..., S, A); ``stationary`` disambiguates when H == S. Returns ``rho_s`` (..., S) and ``rho_sa``.
+    """
+    H = _finite_horizon(mdp)
+    S, A = mdp.n_states, mdp.n_actions
+    pi = np.asarray(policy, dtype=np.float64)
+    if stationary is None:
+        stationary = not (pi.ndim >= 3 and pi.shape[-3] == H and pi.shape[-2:] == (S, A))
+    if pi.shape[-2:] != (S, A):
+        raise ValueError(f"policy: shape {pi.shape} is not allowed; expected (..., [H,] {S}, {A})")
+    batch = pi.shape[:-2] if stationary else pi.shape[:-3]
+    d = np.broadcast_to(mdp.start if start is None else np.asarray(start, float), (*batch, S)).copy()
+    Pf = _P_flat(mdp)
+    rho_sa = np.zeros((*batch, S, A))
+    g = 1.0
+    for t in range(H):
+        sa = d[..., :, None] * _policy_at(pi, t, stationary)
+        rho_sa += g * sa
+        if t + 1 < H:
+            d = sa.reshape(*batch, S * A) @ Pf
+        g *= mdp.gamma
+    return Occupancy(state=rho_sa.sum(axis=-1), state_action=rho_sa)
+
+
+def expected_return(rho_sa: np.ndarray, reward_sa: np.ndarray) -> np.ndarray:
+    """``sum_{s,a} rho[..., s, a] r[..., s, a]`` (a float for unbatched input)."""
+    out = np.einsum("...sa,...sa->...", rho_sa, np.broadcast_to(reward_sa, np.broadcast_shapes(
+        np.shape(rho_sa), np.shape(reward_sa))))
+    return float(out) if np.ndim(out) == 0 else out
+
+
+def policy_evaluation(
+    mdp: TabularMDP, policy: np.ndarray, reward: np.ndarray | None = None, *, stationary: bool | None = None
+) -> np.ndarray:
+    """Backward evaluation ``V[..., t, s]`` (reward units) of a policy over the finite horizon.
+
+    ``V[t] = sum_a pi_t (r + gamma P V[t+1])``; the return is ``start . V[0]``. Independent of
+    :func:`occupancy`, so the two give a cross-check of :func:`expected_return`.
+    """
+    H = _finite_horizon(mdp)
+    S, A = mdp.n_states, mdp.n_actions
+    pi = np.asarray(policy, dtype=np.float64)
+    if stationary is None:
+        stationary = not (pi.ndim >= 3 and pi.shape[-3] == H and pi.shape[-2:] == (S, A))
+    r = as_reward_sa(mdp, reward)
+    batch = np.broadcast_shapes(pi.shape[:-2] if stationary else pi.shape[:-3], r.shape[:-2])
+    PT = np.ascontiguousarray(_P_flat(mdp).T)
+    V = np.empty((*batch, H, S))
+    v_next = None
+    for t in range(H - 1, -1, -1):
+        q = r if v_next is None else r + mdp.gamma * (v_next @ PT).reshape(*batch, S, A)
+        V[..., t, :] = (_policy_at(pi, t, stationary) * q).sum(axis=-1)
+        v_next = V[..., t, :]
+    return V
+
+
+def policy_from_occupancy(rho_sa: np.ndarray) -> np.ndarray:
+    """Stationary ``pi[s, a] = rho[s, a] / sum_a rho[s, a]``; states with zero mass get action 0.
+
+    Works on leading batch dims. This is the authors' ``get_pi``.
+    """
+    rho = np.asarray(rho_sa, dtype=np.float64)
+    tot = rho.sum(axis=-1, keepdims=True)
+    out = np.divide(rho, tot, out=np.zeros_like(rho), where=tot > 0)
+    empty = tot[..., 0] <= 0
+    if empty.any():
+        out[empty] = 0.0
+        out[..., 0][empty] = 1.0
+    return out
+
+
+def causal_entropy(rho_sa: np.ndarray) -> np.ndarray:
+    """Discounted causal entropy of an (unnormalised) occupancy: ``-sum rho log(rho / sum_a rho)``.
+
+    The authors' ``get_Hw`` (with 1e-12 added to rho, not in place here).
+    """
+    rho = np.asarray(rho_sa, dtype=np.float64) + 1e-12
+    out = -(rho * np.log(rho / rho.sum(axis=-1, keepdims=True))).sum(axis=(-2, -1))
+    return float(out) if np.ndim(out) == 0 else out
+
+
+def solve(
+    mdp: TabularMDP, reward: np.ndarray | None = None, *, inverse_temperature: float = 250.0
+) -> Solution:
+    """The paper's "optimal" planner: finite-horizon soft VI at ``inverse_temperature``, its occupancy
+    and its true return under ``mdp.reward``."""
+    pi = soft_vi(mdp, reward, inverse_temperature=inverse_temperature).policy
+    occ = occupancy(mdp, pi, stationary=False)
+    E = expected_return(occ.state_action, mdp.reward_sa)
+    return Solution(pi, occ.state, occ.state_action, E)
+
+
+# ------------------------------------------------------------ infinite horizon
+def _check_discount(mdp: TabularMDP) -> float:
+    if mdp.gamma >= 1.0:
+        raise ValueError(f"gamma: {mdp.gamma!r}; discounted infinite-horizon solvers need gamma < 1")
+    return mdp.gamma
+
+
+def value_iteration_discounted(
+    mdp: TabularMDP, reward: np.ndarray | None = None, *, tol: float = 1e-10, max_iter: int = 100_000
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hard discounted VI. Returns ``(V[s], Q[s, a], pi[s, a])`` with a greedy one-hot ``pi``."""
+    g = _check_discount(mdp)
+    r = as_reward_sa(mdp, reward)
+    Pf = _P_flat(mdp)
+    S, A = mdp.n_states, mdp.n_actions
+    V = np.zeros(S)
+    for _ in range(max_iter):
+        Q = r + g * (Pf @ V).reshape(S, A)
+        V_new = Q.max(axis=1)
+        if np.max(np.abs(V_new - V)) < tol * (1 - g):
+            V = V_new
+            break
+        V = V_new
+    Q = r + g * (Pf @ V).reshape(S, A)
+    pi = np.zeros((S, A))
+    pi[np.arange(S), Q.argmax(axis=1)] = 1.0
+    return V, Q, pi
+
+
+def soft_vi_discounted(
+    mdp: TabularMDP,
+    reward: np.ndarray | None = None,
+    *,
+    inverse_temperature: float = 1.0,
+    tol: float = 1e-10,
+    max_iter: int = 100_000,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Discounted soft VI on ``beta r`` to its fixed point ``V = logsumexp_a(beta r + gamma P V)``.
+
+    Returns ``(V[s], Q[s, a], pi[s, a])`` with V, Q in units of ``beta r``.
+    """
+    g = _check_discount(mdp)
+    r = float(inverse_temperature) * as_reward_sa(mdp, reward)
+    Pf = _P_flat(mdp)
+    S, A = mdp.n_states, mdp.n_actions
+    V = np.zeros(S)
+    for _ in range(max_iter):
+        Q = r + g * (Pf @ V).reshape(S, A)
+        V_new = logsumexp(Q, axis=1)
+        if np.max(np.abs(V_new - V)) < tol * (1 - g):
+            V = V_new
+            break
+        V = V_new
+    Q = r + g * (Pf @ V).reshape(S, A)
+    V = logsumexp(Q, axis=1)
+    return V, Q, np.exp(Q - V[:, None])
+
+
+def _P_pi(mdp: TabularMDP, pi: np.ndarray) -> np.ndarray:
+    """``P_pi[s, s2] = sum_a pi[s, a] P[s, a, s2]``."""
+    return np.einsum("sa,sat->st", pi, mdp.P)
+
+
+def soft_policy_iteration(
+    mdp: TabularMDP,
+    reward: np.ndarray | None = None,
+    *,
+    inverse_temperature: float = 1.0,
+    tol: float = 1e-12,
+    max_iter: int = 200,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Soft policy iteration: exact soft evaluation by a linear solve, then Boltzmann improvement.
+
+    Reaches the same fixed point as :func:`soft_vi_discounted` in a few solves.
+    Returns ``(V[s], Q[s, a], pi[s, a])`` in units of ``beta r``.
+    """
+    g = _check_discount(mdp)
+    r = float(inverse_temperature) * as_reward_sa(mdp, reward)
+    S, A = mdp.n_states, mdp.n_actions
+    Pf = _P_flat(mdp)
+    pi = uniform_policy(mdp)
+    eye = np.eye(S)
+    V = np.zeros(S)
+    for _ in range(max_iter):
+        ent = -(pi * np.log(np.where(pi > 0, pi, 1.0))).sum(axis=1)
+        V_new = np.linalg.solve(eye - g * _P_pi(mdp, pi), (pi * r).sum(axis=1) + ent)
+        Q = r + g * (Pf @ V_new).reshape(S, A)
+        pi = np.exp(Q - logsumexp(Q, axis=1, keepdims=True))
+        done = np.max(np.abs(V_new - V)) < tol
+        V = V_new
+        if done:
+            break
+    Q = r + g * (Pf @ V).reshape(S, A)
+    V = logsumexp(Q, axis=1)
+    return V, Q, np.exp(Q - V[:, None])
+
+
+def occupancy_discounted(mdp: TabularMDP, policy: np.ndarray, *, start: np.ndarray | None = None) -> Occupancy:
+    """Infinite-horizon discounted occupancy of a stationary policy (mass 1/(1-gamma)).
+
+    Solves ``d = mu + gamma P_pi^T d``; ``rho[s, a] = d[s] pi[s, a]``.
+    """
+    g = _check_discount(mdp)
+    pi = np.asarray(policy, dtype=np.float64)
+    mu = mdp.start if start is None else np.asarray(start, dtype=np.float64)
+    d = np.linalg.solve(np.eye(mdp.n_states) - g * _P_pi(mdp, pi).T, mu)
+    return Occupancy(state=d, state_action=d[:, None] * pi)
+
+
+def policy_evaluation_discounted(
+    mdp: TabularMDP, policy: np.ndarray, reward: np.ndarray | None = None
+) -> np.ndarray:
+    """``V^pi[s] = (I - gamma P_pi)^{-1} r_pi`` for a stationary policy (reward units)."""
+    g = _check_discount(mdp)
+    pi = np.asarray(policy, dtype=np.float64)
+    r = as_reward_sa(mdp, reward)
+    return np.linalg.solve(np.eye(mdp.n_states) - g * _P_pi(mdp, pi), (pi * r).sum(axis=1))
+
+
+# -------------------------------------------------------- reference returns
+def optimal_return(mdp: TabularMDP, *, inverse_temperature: float = 250.0) -> float:
+    """E*: the true return of the inverse-temperature soft-optimal policy (the paper's "optimal")."""
+    return solve(mdp, inverse_temperature=inverse_temperature).expected_return
+
+
+def uniform_return(mdp: TabularMDP) -> float:
+    """The uniform policy's true return."""
+    occ = occupancy(mdp, uniform_policy(mdp), stationary=True)
+    return expected_return(occ.state_action, mdp.reward_sa)
+
+
+def baseline_return(mdp: TabularMDP) -> float:
+    """E_hat: the uniform policy's return, or 0 where ``mdp.baseline == "zero"`` (Frozen Lake)."""
+    return 0.0 if mdp.baseline == "zero" else uniform_return(mdp)
