@@ -1,0 +1,179 @@
+"""Private planners: MM (bisection, primal-dual, exact LP), MEIR, MMBE and MM^mix.
+
+``plan(mdp, planner, e_min=...)`` plans one constraint point, ``plan_grid(mdp, planner, e_mins)`` a grid
+(the bisections run in lockstep, one batched soft VI per iteration). Anti-rewards are given as an
+:class:`~reward_privacy.anti_rewards.AntiReward` or by name (built from ``seed``); one whose E- exceeds
+E_hat raises :class:`SeedSkipped` (the caller logs and skips, as the authors did). An E_min above E* or
+below the anti-reward's E- is a ValueError that prints the feasible range.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .. import anti_rewards as _anti
+from .. import solvers
+from ..mdp import TabularMDP
+from . import lp as _lp
+from . import mm as _mm
+from ._types import METHODS, PLANNERS, PlanResult, SeedSkipped, check_anti_reward, check_e_min
+from .meir import meir_grid
+from .mm_mix import mixture, mode_rngs
+from .mmbe import boltzmann
+from .reference import FRACTIONS, Reference, constraint_grid, reference
+
+__all__ = [
+    "FRACTIONS",
+    "METHODS",
+    "PLANNERS",
+    "PlanResult",
+    "Reference",
+    "SeedSkipped",
+    "check_anti_reward",
+    "constraint_grid",
+    "plan",
+    "plan_grid",
+    "reference",
+]
+
+
+def _anti_reward(mdp: TabularMDP, ref: Reference, anti: Any, rng: np.random.Generator, seed: int,
+                 params: dict) -> _anti.AntiReward:
+    if anti is None:
+        raise ValueError("anti_reward: None; MM and MMBE need an anti-reward name or AntiReward "
+                         f"(one of {_anti.NAMES})")
+    if isinstance(anti, str):
+        anti = _anti.make(anti, mdp, ref, rng=rng, **params)
+    check_anti_reward(ref, anti, seed)
+    return anti
+
+
+def _lp_result(mdp: TabularMDP, anti: _anti.AntiReward, e_min: float, method: str, lp_method: str) -> PlanResult:
+    r = anti.reward
+    if method == "lp":
+        res = _lp.solve_finite(mdp, r, e_min, method=lp_method)
+        pi = _lp.policy_from_time_indexed(res.rho)
+        occ = solvers.occupancy(mdp, pi, stationary=False)
+    else:
+        res = _lp.solve_discounted(mdp, r, e_min, method=lp_method)
+        pi = solvers.policy_from_occupancy(res.rho)
+        occ = solvers.occupancy(mdp, pi, stationary=True)
+    E = float(solvers.expected_return(occ.state_action, mdp.reward_sa))
+    diag = {"method": method, "lp_method": lp_method, "lp_objective": res.objective, "lp_seconds": res.seconds,
+            "lp_return": res.e, "objective": float(np.sum(occ.state_action * r)), "constraint_slack": E - e_min}
+    return PlanResult("mm", pi, occ.state, occ.state_action, E, res.lam, float(e_min), anti.name,
+                      float(solvers.causal_entropy(occ.state_action)), diag)
+
+
+def _mm_points(mdp: TabularMDP, ref: Reference, anti: _anti.AntiReward, e_mins: np.ndarray, *, method: str,
+               stationary: bool, lp_gap: bool, lp_method: str, n_iter: int | None) -> list[PlanResult]:
+    if method in ("lp", "lp_discounted"):
+        out = [_lp_result(mdp, anti, float(e), method, lp_method) for e in e_mins]
+    else:
+        out = _mm.mm_grid(mdp, anti.reward, e_mins, anti_name=anti.name, method=method, n_iter=n_iter,
+                          scale=abs(ref.e_star - ref.e_hat), stationary=stationary)
+        if lp_gap and mdp.horizon is not None:
+            for res in out:
+                # The LP at E_min (its dual is lambda*), and at the searched policy's own return, where the
+                # searched occupancy is feasible, so the gap to it is >= 0 (the soft planner's suboptimality).
+                l = _lp.solve_finite(mdp, anti.reward, res.e_min, method=lp_method)
+                obj = res.diagnostics["objective_search"]
+                la = _lp.solve_finite(mdp, anti.reward, res.diagnostics["e_search"], method=lp_method)
+                res.diagnostics.update({"lp_objective": l.objective, "lp_lam": l.lam,
+                                        "lp_objective_at_search": la.objective,
+                                        "lp_gap": la.objective - obj,
+                                        "lp_gap_rel": (la.objective - obj) / max(abs(la.objective), 1e-12)})
+    for res in out:
+        res.diagnostics["e_minus"] = float(anti.e_minus)
+    return out
+
+
+def plan_grid(
+    mdp: TabularMDP,
+    planner: str,
+    e_mins,
+    *,
+    ref: Reference | None = None,
+    anti_reward: Any = None,
+    method: str = "bisection",
+    beta: float | None = None,
+    n_modes: int | None = None,
+    seed: int = 0,
+    stationary: bool = True,
+    lp_gap: bool = False,
+    lp_method: str = "highs",
+    n_iter: int | None = None,
+    anti_params: dict | None = None,
+) -> list[PlanResult]:
+    """Plan ``planner`` (one of ``PLANNERS``) at every E_min of ``e_mins`` (1-D).
+
+    method: ``bisection`` (default), ``primal_dual``, ``lp`` (finite-horizon exact LP, time-varying
+    policy), ``lp_discounted`` (stationary LP); beta: MMBE temperature; n_modes: MM^mix modes (W-1
+    anti-rewards, default ``w1_linear``); seed: seeds the anti-reward(s); stationary: the authors' final
+    ``get_pi`` step for MM (False keeps the soft-VI time-varying policy, whose occupancy is the searched
+    one); lp_gap: also solve the finite LP at each point and report the gap in the diagnostics.
+    """
+    if planner not in PLANNERS:
+        raise ValueError(f"planner: {planner!r} is unknown; expected one of {PLANNERS}")
+    if method not in METHODS:
+        raise ValueError(f"method: {method!r} is unknown; expected one of {METHODS}")
+    e_mins = np.asarray(e_mins, dtype=np.float64).reshape(-1)
+    ref = reference(mdp) if ref is None else ref
+    params = dict(anti_params or {})
+    kw = dict(method=method, stationary=stationary, lp_gap=lp_gap, lp_method=lp_method, n_iter=n_iter)
+    if planner == "meir":
+        if anti_reward is not None:
+            raise ValueError(f"anti_reward: {anti_reward!r}; MEIR takes no anti-reward")
+        if method != "bisection":
+            raise ValueError(f"method: {method!r}; MEIR is solved by bisection only")
+        for e in e_mins:
+            check_e_min(float(e), e_star=ref.e_star, e_low=None, what="MEIR")
+        return meir_grid(mdp, e_mins, **({} if n_iter is None else {"n_iter": n_iter}))
+    if planner in ("mm", "mmbe"):
+        if planner == "mmbe" and beta is None:
+            raise ValueError("beta: None; MMBE needs a Boltzmann temperature beta > 0")
+        anti = _anti_reward(mdp, ref, anti_reward, np.random.default_rng(seed), seed, params)
+        for e in e_mins:
+            check_e_min(float(e), e_star=ref.e_star, e_low=anti.e_minus, what=f"MM with {anti.name}")
+        out = _mm_points(mdp, ref, anti, e_mins, **kw)
+        if planner == "mmbe":
+            if any(res.policy.ndim != 2 for res in out):
+                raise ValueError(f"method: {method!r} with stationary={stationary}; MMBE needs stationary MM policies")
+            out = [boltzmann(mdp, res, anti.reward, float(beta)) for res in out]
+        return out
+    # mm_mix
+    if n_modes is None or int(n_modes) < 1:
+        raise ValueError(f"n_modes: {n_modes!r}; MM^mix needs an int >= 1")
+    name = "w1_linear" if anti_reward is None else anti_reward
+    if not (isinstance(name, str) and name.startswith("w1_")):
+        raise ValueError(f"anti_reward: {name!r}; MM^mix mixes seeded W-1 anti-rewards ('w1_linear' or 'w1_nn')")
+    antis = []
+    for i, g in enumerate(mode_rngs(seed, int(n_modes))):
+        a = _anti.make(name, mdp, ref, rng=g, **params)
+        check_anti_reward(ref, a, f"{seed} (mode {i})")  # type: ignore[arg-type]
+        antis.append(a)
+    e_low = max(a.e_minus for a in antis)
+    for e in e_mins:
+        check_e_min(float(e), e_star=ref.e_star, e_low=e_low, what=f"MM^mix with {name}")
+    per_mode = [_mm_points(mdp, ref, a, e_mins, **kw) for a in antis]
+    return [mixture(mdp, [pm[k] for pm in per_mode], float(e), name) for k, e in enumerate(e_mins)]
+
+
+def plan(
+    mdp: TabularMDP,
+    planner: str,
+    *,
+    e_min: float,
+    ref: Reference | None = None,
+    anti_reward: Any = None,
+    method: str = "bisection",
+    beta: float | None = None,
+    n_modes: int | None = None,
+    seed: int = 0,
+    **kwargs: Any,
+) -> PlanResult:
+    """Plan ``planner`` at one E_min (see :func:`plan_grid` for the arguments)."""
+    return plan_grid(mdp, planner, [float(e_min)], ref=ref, anti_reward=anti_reward, method=method, beta=beta,
+                     n_modes=n_modes, seed=seed, **kwargs)[0]
