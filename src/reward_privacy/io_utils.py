@@ -23,7 +23,7 @@ import numpy as np
 
 from reward_privacy.mdp import atomic_write_bytes
 
-__all__ = ["jsonable", "read_json", "write_csv", "write_json", "write_text"]
+__all__ = ["jsonable", "load_dataclass", "read_json", "save_dataclass", "write_csv", "write_json", "write_text"]
 
 
 def jsonable(obj: Any) -> Any:
@@ -87,3 +87,84 @@ def write_csv(path: str | os.PathLike, rows: Any, columns: Iterable[str] | None 
     buf = io.StringIO()
     df.to_csv(buf, index=False, lineterminator="\n")
     write_text(path, buf.getvalue())
+
+
+# ------------------------------------------------------------------ frozen dataclasses <-> .npz
+_JSON_KEY = "__json__"
+
+
+def save_dataclass(path: str | os.PathLike, obj: Any) -> None:
+    """Save a dataclass instance: array-like fields as arrays, the others (dicts, str, None) as JSON.
+
+    Deterministic bytes (``mdp.save_npz``); read back with ``load_dataclass(path, type(obj))``.
+    """
+    import dataclasses
+
+    from reward_privacy.mdp import save_npz
+
+    if not dataclasses.is_dataclass(obj):
+        raise ValueError(f"save_dataclass: obj of type {type(obj).__name__} is not a dataclass instance")
+    arrays: dict[str, np.ndarray] = {}
+    other: dict[str, Any] = {}
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, (np.ndarray, float, int, np.floating, np.integer)) and not isinstance(v, bool):
+            arrays[f.name] = np.asarray(v)
+        else:
+            other[f.name] = jsonable(v)
+    arrays[_JSON_KEY] = np.asarray(json.dumps(other, sort_keys=True))
+    save_npz(path, **arrays)
+
+
+def load_dataclass(path: str | os.PathLike, cls: type) -> Any:
+    """Rebuild ``cls(**fields)`` from ``save_dataclass``'s file; 0-d arrays become Python floats/ints."""
+    from reward_privacy.mdp import load_npz
+
+    d = load_npz(path)
+    other = json.loads(str(d.pop(_JSON_KEY))) if _JSON_KEY in d else {}
+    kwargs: dict[str, Any] = {}
+    for k, v in d.items():
+        kwargs[k] = v.item() if v.ndim == 0 else v
+    kwargs.update(other)
+    return cls(**kwargs)
+
+
+# ------------------------------------------------------------------ small text tables
+def _cells(df: Any) -> tuple[list[str], list[list[str]]]:
+    cols = [str(c) for c in df.columns]
+    rows = [["" if (isinstance(v, float) and not math.isfinite(v)) or v is None else str(v) for v in r]
+            for r in df.itertuples(index=False, name=None)]
+    return cols, rows
+
+
+def table_markdown(df: Any, title: str = "", note: str = "") -> str:
+    """A DataFrame as a GitHub-markdown table (cells as ``str``), with an optional title and note."""
+    cols, rows = _cells(df)
+    lines = [f"## {title}", ""] if title else []
+    lines += ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
+    lines += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in rows]
+    if note:
+        lines += ["", note]
+    return "\n".join(lines) + "\n"
+
+
+def _tex_escape(s: str) -> str:
+    for a, b in (("\\", r"\textbackslash{}"), ("_", r"\_"), ("%", r"\%"), ("&", r"\&"), ("#", r"\#")):
+        s = s.replace(a, b)
+    return s
+
+
+def table_latex(df: Any, caption: str = "", note: str = "") -> str:
+    """A DataFrame as a LaTeX ``tabular`` (booktabs rules), cells escaped."""
+    cols, rows = _cells(df)
+    lines = [r"\begin{table}[t]", r"\centering"]
+    if caption:
+        lines.append(r"\caption{" + _tex_escape(caption) + "}")
+    lines += [r"\begin{tabular}{" + "l" * len(cols) + "}", r"\toprule",
+              " & ".join(_tex_escape(c) for c in cols) + r" \\", r"\midrule"]
+    lines += [" & ".join(_tex_escape(c) for c in r) + r" \\" for r in rows]
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    if note:
+        lines.append(r"\par\footnotesize " + _tex_escape(note))
+    lines.append(r"\end{table}")
+    return "\n".join(lines) + "\n"

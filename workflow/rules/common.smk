@@ -1,0 +1,222 @@
+# Validation, wildcard constraints, parameter helpers and target lists. No rules here.
+import hashlib
+import json
+from pathlib import Path
+
+from snakemake.utils import validate
+
+
+validate(config, schema="../schemas/config.schema.yaml")
+
+REPO = Path(workflow.basedir)
+SRC = REPO / "src" / "reward_privacy"
+TARGETS_YAML = str(REPO / "workflow" / "resources" / "published_targets.yaml")
+
+
+def lib(*names):
+    """Absolute paths of the library modules a rule imports (a package name gives all its .py files)."""
+    out = []
+    for name in names:
+        p = SRC / name
+        if p.is_dir():
+            out += sorted(str(f) for f in p.glob("*.py"))
+        elif p.with_suffix(".py").exists():
+            out.append(str(p.with_suffix(".py")))
+    return out
+
+
+def src(rel):
+    """An in-repository source file as an absolute path (works under --directory)."""
+    return str(REPO / rel)
+
+
+LIB_BASE = lib("mdp", "solvers", "io_utils")
+LIB_ENVS = LIB_BASE + lib("envs")
+LIB_PLAN = LIB_ENVS + lib("planners", "anti_rewards")
+LIB_OBSERVE = LIB_ENVS + lib("observers", "metrics", "rollout")
+LIB_DQFN = LIB_ENVS + lib("baselines", "rollout")
+LIB_COMPARE = LIB_PLAN + LIB_OBSERVE
+LIB_AGG = LIB_BASE + lib("stats")
+LIB_PLOT = LIB_BASE + lib("plotting")
+
+ENVS = list(config["envs"])
+ALGOS = list(config["algorithms"])
+OBSERVERS = list(config["observers"])
+DQFN_ENVS = list(config["dqfn"]["envs"])
+EXPERIMENTS = list(config["experiments"])
+
+
+def _alt(keys):
+    return "|".join(sorted(keys, key=len, reverse=True)) or "NONE"
+
+
+wildcard_constraints:
+    env=_alt(ENVS),
+    algo=_alt(ALGOS),
+    observer=_alt(OBSERVERS),
+    denv=_alt(DQFN_ENVS),
+    experiment=_alt(EXPERIMENTS),
+    seed=r"\d+",
+    sigma=r"\d+\.\d+",
+
+
+def sigma_str(s):
+    """The {sigma} wildcard of a noise level: repr of the float ('0.25', '1.0')."""
+    return repr(float(s))
+
+
+def config_hash():
+    """sha256 (first 16 hex) of the validated config, keys sorted."""
+    return hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()[:16]
+
+
+# ------------------------------------------------------------------ params (named, no lambdas)
+def env_params(wildcards):
+    e = config["envs"][wildcards.env]
+    return {"key": wildcards.env, "make": e["make"], "params": dict(e.get("params", {}))}
+
+
+def plan_params(wildcards):
+    a = dict(config["algorithms"][wildcards.algo])
+    return {
+        "key": wildcards.algo,
+        "algorithm": a,
+        "fractions": list(config["grid"]["fractions"]),
+        "method": config["planning"]["method"],
+        "planning_params": dict(config["planning"].get("params", {})),
+    }
+
+
+def observe_params(wildcards):
+    o = config["observers"][wildcards.observer]
+    return {"key": wildcards.observer, "n_demos": o["n_demos"], "params": dict(o.get("params", {})),
+            "grid_baseline": config["algorithms"][wildcards.algo].get("grid_baseline", "e_hat")}
+
+
+def dqfn_params(wildcards):
+    d = config["dqfn"]
+    return {"params": dict(d["params"]), "sigma": float(wildcards.sigma), "env_instance": d["envs"][wildcards.denv]}
+
+
+def dqfn_compare_params(wildcards):
+    d = config["dqfn"]
+    return {"compare": {row: {"key": k, **config["algorithms"][k]} for row, k in d["compare"].items()},
+            "observer": d["observer"], "observer_params": dict(config["observers"][d["observer"]].get("params", {})),
+            "method": config["planning"]["method"], "planning_params": dict(config["planning"].get("params", {}))}
+
+
+def aggregate_params(wildcards):
+    x = config["experiments"][wildcards.experiment]
+    return {"experiment": wildcards.experiment, "runs": experiment_runs(wildcards.experiment),
+            "min_fraction": config["grid"]["min_fraction"], "bootstrap": dict(config["bootstrap"])}
+
+
+def dqfn_aggregate_params(wildcards):
+    return {"runs": dqfn_runs(), "fig2_runs": dqfn_fig2_runs(), "bootstrap": dict(config["bootstrap"]),
+            "compare": dict(config["dqfn"]["compare"])}
+
+
+def table_params(wildcards):
+    t = config["tables"][wildcards.table]
+    return {"table": wildcards.table, **t, "targets": TARGETS_YAML}
+
+
+def modes_params(wildcards):
+    m = config["figures"]["modes"]
+    a = config["algorithms"][m["algorithm"]]
+    return {"fraction": m["fraction"], "anti_reward": a.get("anti_reward", "w1_linear"),
+            "n_modes": a.get("n_modes", 5), "method": config["planning"]["method"]}
+
+
+def fig3_params(wildcards):
+    return dict(config["figures"]["fig3"])
+
+
+def provenance_params(wildcards):
+    return {"config_hash": config_hash(), "config": config}
+
+
+# ------------------------------------------------------------------ run lists and file lists
+def experiment_runs(experiment):
+    """(env, seed, algo, observer or None) tuples of one experiment, in a fixed order."""
+    x = config["experiments"][experiment]
+    out = []
+    for env, seeds in x["envs"].items():
+        for algo in x["algorithms"]:
+            for seed in seeds:
+                for obs in x["observers"] or [None]:
+                    out.append((env, int(seed), algo, obs))
+    return out
+
+
+def policy_files(experiment):
+    return sorted({f"results/policies/{e}/{a}/seed_{s}.json" for e, s, a, _ in experiment_runs(experiment)})
+
+
+def observed_files(experiment):
+    return sorted({f"results/observed/{e}/{a}/{o}/seed_{s}.json"
+                   for e, s, a, o in experiment_runs(experiment) if o is not None})
+
+
+def aggregate_inputs(wildcards):
+    return {"policies": policy_files(wildcards.experiment), "observed": observed_files(wildcards.experiment)}
+
+
+def dqfn_runs():
+    d = config["dqfn"]
+    return [(e, sigma_str(s), int(seed)) for e in d["envs"] for s in d["sigmas"] for seed in d["seeds"]]
+
+
+def dqfn_fig2_runs():
+    d = config["dqfn"]
+    return [(d["fig2_env"], sigma_str(s), int(seed)) for s in d["fig2_sigmas"] for seed in d["seeds"]]
+
+
+def dqfn_aggregate_inputs(wildcards):
+    return {
+        "compare": [f"results/dqfn_compare/{e}/sigma_{s}/seed_{seed}.json" for e, s, seed in dqfn_runs()],
+        "fig2": sorted({f"results/dqfn/{e}/sigma_{s}/seed_{seed}.json" for e, s, seed in dqfn_fig2_runs()}),
+    }
+
+
+def fig3_inputs(wildcards):
+    f = config["figures"]["fig3"]
+    return {"occ": f"results/dqfn_compare/{f['env']}/sigma_{sigma_str(f['sigma'])}/seed_{f['seed']}.npz",
+            "mdp": f"results/mdps/{config['dqfn']['envs'][f['env']]}/seed_{f['seed']}.npz"}
+
+
+def modes_inputs(wildcards):
+    m = config["figures"]["modes"]
+    return {"mdp": f"results/mdps/{m['env']}/seed_{m['seed']}.npz",
+            "ref": f"results/mdps/{m['env']}/seed_{m['seed']}_ref.npz"}
+
+
+def table_inputs(wildcards):
+    t = config["tables"][wildcards.table]
+    return {"summary": f"results/aggregate/{t['experiment']}_summary.csv",
+            "skipped": f"results/aggregate/{t['experiment']}_skipped.csv"}
+
+
+TABLES = list(config["tables"])
+FIGURES = ["fig2_dqfn_reward_vs_noise", "fig3_occupancy_four_rooms", "fig4_vs_iq_learn", "fig5_vs_mce_irl",
+           "fig6_deception_aware", "figA_mm_modes", "figA_mmbe_mix", "figA_entropy", "figA_envs"]
+REPORTS = ["replication", "observer_strength"]
+
+
+def table_files():
+    names = ["table1_vs_dqfn", "table2_closed_forms", *TABLES]
+    return [f"paper_tables/{n}.{ext}" for n in names for ext in ("csv", "md", "tex")]
+
+
+def figure_files():
+    return [f"figures/{n}.{ext}" for n in FIGURES for ext in ("pdf", "png")]
+
+
+def all_summaries():
+    return [f"results/aggregate/{x}_summary.csv" for x in EXPERIMENTS]
+
+
+def get_paper_targets():
+    """Everything `snakemake` builds by default: tables, figures, claims, provenance, reports."""
+    return [*table_files(), *figure_files(), "paper_tables/claims.md", "paper_tables/PROVENANCE.md",
+            *[f"results/reports/{r}.html" for r in REPORTS]]

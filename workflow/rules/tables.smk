@@ -1,0 +1,84 @@
+rule table_mce:
+    """Table 3 / Table 4: mean over seeds x r with 95% bootstrap CI, next to the published value."""
+    input:
+        unpack(table_inputs),
+        targets=TARGETS_YAML,
+        lib=LIB_AGG,
+    output:
+        csv="paper_tables/{table}.csv",
+        md="paper_tables/{table}.md",
+        tex="paper_tables/{table}.tex",
+    wildcard_constraints:
+        table=_alt(TABLES),
+    log:
+        "logs/tables/{table}.log",
+    params:
+        cfg=table_params,
+    script:
+        "../scripts/make_table.py"
+
+
+rule table1:
+    """Table 1: DQFN vs MM (tau) vs MM (rho) at DQFN's return, signed Pearson and EPIC."""
+    input:
+        summary="results/aggregate/dqfn_summary.csv",
+        targets=TARGETS_YAML,
+        lib=LIB_AGG,
+    output:
+        csv="paper_tables/table1_vs_dqfn.csv",
+        md="paper_tables/table1_vs_dqfn.md",
+        tex="paper_tables/table1_vs_dqfn.tex",
+    log:
+        "logs/tables/table1_vs_dqfn.log",
+    script:
+        "../scripts/make_table.py"
+
+
+rule table2:
+    """Table 2: closed-form anti-rewards, each row checked numerically against the library."""
+    input:
+        targets=TARGETS_YAML,
+        lib=LIB_PLAN,
+    output:
+        csv="paper_tables/table2_closed_forms.csv",
+        md="paper_tables/table2_closed_forms.md",
+        tex="paper_tables/table2_closed_forms.tex",
+    log:
+        "logs/tables/table2_closed_forms.log",
+    benchmark:
+        "results/benchmarks/tables/table2_closed_forms.tsv"
+    script:
+        "../scripts/table2.py"
+
+
+rule claims:
+    """paper_tables/claims.md: evidence and holds / fails for each claim C1-C13."""
+    input:
+        summaries=all_summaries(),
+        curves=[f"results/aggregate/{x}_curves.csv" for x in EXPERIMENTS],
+        dqfn="results/aggregate/dqfn_summary.csv",
+        dqfn_curve="results/aggregate/dqfn_noise_curve.csv",
+        lib=LIB_AGG,
+    output:
+        md="paper_tables/claims.md",
+        json="paper_tables/claims.json",
+    log:
+        "logs/tables/claims.log",
+    script:
+        "../scripts/claims.py"
+
+
+rule provenance:
+    """paper_tables/PROVENANCE.md: commit, config hash, date, wall time per rule group."""
+    input:
+        tables=table_files(),
+        figures=figure_files(),
+        claims="paper_tables/claims.md",
+    output:
+        "paper_tables/PROVENANCE.md",
+    log:
+        "logs/tables/provenance.log",
+    params:
+        cfg=provenance_params,
+    script:
+        "../scripts/provenance.py"

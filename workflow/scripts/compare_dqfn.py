@@ -1,0 +1,65 @@
+"""Rule dqfn_compare: MM (tau-KL, rho W-1 NN) and MEIR at E_min = E_dp; MCE-IRL on all of them and DQFN.
+
+Table 1 uses the signed Pearson and EPIC of each recovered reward. A planner whose constraint E_dp is
+outside its feasible range (below its anti-reward's E-, or below E_hat for MEIR) is recorded as
+infeasible with the reason, never dropped silently.
+"""
+import sys
+import time
+
+sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821
+
+import numpy as np  # noqa: E402
+
+from reward_privacy import anti_rewards, metrics, observers, planners  # noqa: E402
+from reward_privacy.io_utils import load_dataclass, read_json, write_json  # noqa: E402
+from reward_privacy.mdp import TabularMDP, load_npz, save_npz  # noqa: E402
+
+
+def main(sm) -> None:
+    cfg = sm.params.cfg
+    seed = int(sm.wildcards.seed)
+    t0 = time.perf_counter()
+    mdp = TabularMDP.load(sm.input.mdp)
+    ref = load_dataclass(sm.input.ref, planners.Reference)
+    dq = load_npz(sm.input.dqfn)
+    dmeta = read_json(sm.input.dqfn_meta)
+    e_min = min(float(dmeta["e_dp"]), float(ref.e_star))
+    rows = {"dqfn": {"occ": np.asarray(dq["state_occupancy"]), "policy_return": float(dmeta["e_dp"])}}
+    infeasible = {}
+    for row, algo in cfg["compare"].items():
+        kwargs = {"ref": ref, "seed": seed}
+        low = float(ref.e_hat)
+        if algo.get("anti_reward"):
+            anti = anti_rewards.make(algo["anti_reward"], mdp, ref, rng=np.random.default_rng(seed),
+                                     **algo.get("anti_reward_params", {}))
+            kwargs.update(anti_reward=anti, method=cfg["method"])
+            low = float(anti.e_minus)
+        if e_min < low:
+            infeasible[row] = f"E_dp = {e_min:.6g} is below the planner's lowest return {low:.6g}"
+            print(f"[dqfn_compare] {row}: {infeasible[row]}", file=sys.stderr)
+            continue
+        res = planners.plan(mdp, algo["planner"], e_min=e_min, **kwargs, **cfg["planning_params"])
+        rows[row] = {"occ": np.asarray(res.state_occupancy), "policy_return": float(res.expected_return)}
+    names = list(rows)
+    occ = np.stack([rows[n]["occ"] for n in names])
+    if cfg["observer"] == "mce_paper" and not cfg["observer_params"]:
+        from reward_privacy.observers import mce_paper
+
+        rec = list(mce_paper.fit_batch(mdp, occ, [seed] * len(names)))
+    else:
+        rec = [observers.observe(cfg["observer"], mdp, state_occupancy=o, seed=seed, **cfg["observer_params"]).reward
+               for o in occ]
+    out = {"env": sm.wildcards.denv, "sigma": float(sm.wildcards.sigma), "seed": seed, "e_min": e_min,
+           "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "infeasible": infeasible, "rows": {}}
+    for n, r in zip(names, rec, strict=True):
+        s = metrics.score(mdp, r)
+        out["rows"][n] = {**{k: float(v) for k, v in s.items()}, "policy_return": rows[n]["policy_return"]}
+    save_npz(sm.output.npz, names=np.asarray(names), state_occupancy=occ)
+    write_json(sm.output.json, out)
+    print(f"[dqfn_compare] {out['env']} sigma {out['sigma']} seed {seed}: "
+          + ", ".join(f"{n} rho={out['rows'][n]['pearson']:.3f}" for n in names)
+          + f" ({time.perf_counter() - t0:.1f} s)", file=sys.stderr)
+
+
+main(snakemake)  # noqa: F821

@@ -1,0 +1,68 @@
+"""Rule observe: fit one observer to all constraint points of a policy file and score the rewards.
+
+mce_paper on the true occupancy uses observers.mce_paper.fit_batch (all points in one batch); the other
+observers run point by point. Per-run values: pearson (signed), pearson_abs, epic, rollout (clipped),
+rollout_unclipped, and the private policy's own return, e_min, r, entropy.
+"""
+import sys
+import time
+
+sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821
+
+import numpy as np  # noqa: E402
+
+from reward_privacy import metrics, observers, planners, rollout  # noqa: E402
+from reward_privacy.io_utils import load_dataclass, read_json, write_json  # noqa: E402
+from reward_privacy.mdp import TabularMDP, load_npz  # noqa: E402
+
+
+def recover(sm, cfg, mdp, pol, seed):
+    """Recovered rewards, one per constraint point (list of (S,) or (S, A) arrays)."""
+    name, n_demos = cfg["key"], cfg["n_demos"]
+    occ = pol["state_occupancy"]  # (B, S)
+    if name == "mce_paper" and n_demos is None and not cfg["params"]:
+        from reward_privacy.observers import mce_paper
+
+        return list(mce_paper.fit_batch(mdp, occ, [seed] * occ.shape[0]))
+    out = []
+    for i in range(occ.shape[0]):
+        if n_demos is None:
+            res = observers.observe(name, mdp, state_occupancy=occ[i], seed=seed, **cfg["params"])
+        else:
+            rng = np.random.default_rng([seed, i])
+            traj = rollout.sample_trajectories(mdp, pol["policy"][i], int(n_demos), rng)
+            res = observers.observe(name, mdp, trajectories=traj, seed=seed, **cfg["params"])
+        out.append(np.asarray(res.reward))
+        print(f"[observe] point {i + 1}/{occ.shape[0]} done", file=sys.stderr)
+    return out
+
+
+def main(sm) -> None:
+    cfg = sm.params.cfg
+    seed = int(sm.wildcards.seed)
+    meta = read_json(sm.input.meta)
+    head = {"env": sm.wildcards.env, "algorithm": sm.wildcards.algo, "observer": cfg["key"], "seed": seed,
+            "skipped": bool(meta["skipped"]), "reason": meta.get("reason", "")}
+    if meta["skipped"]:
+        write_json(sm.output[0], {**head, "runs": []})
+        return
+    t0 = time.perf_counter()
+    mdp = TabularMDP.load(sm.input.mdp)
+    ref = load_dataclass(sm.input.ref, planners.Reference)
+    pol = load_npz(sm.input.npz)
+    rewards = recover(sm, cfg, mdp, pol, seed)
+    base = float(meta.get("base", ref.e_hat))
+    runs = []
+    for point, rec in zip(meta["points"], rewards, strict=True):
+        s = metrics.score(mdp, rec)
+        if cfg["grid_baseline"] == "e_minus":
+            s["rollout"], s["rollout_unclipped"] = metrics.rollout(mdp, rec, e_star=float(ref.e_star), e_hat=base)
+        runs.append({**{k: float(v) for k, v in s.items()},
+                     **{k: point[k] for k in ("r", "e_min", "policy_return", "policy_return_raw", "entropy")}})
+    write_json(sm.output[0], {**head, "runs": runs})
+    print(f"[observe] {head['env']} seed {seed} {head['algorithm']} {cfg['key']}: "
+          f"mean |pearson| {np.mean([r['pearson_abs'] for r in runs]):.3f} ({time.perf_counter() - t0:.1f} s)",
+          file=sys.stderr)
+
+
+main(snakemake)  # noqa: F821
