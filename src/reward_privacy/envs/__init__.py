@@ -1,6 +1,7 @@
 """The paper's environments, seed-faithful to the authors' generators, behind one registry.
 
-``make(name, seed, **params) -> TabularMDP``; ``names()`` lists every accepted name.
+``make(name, seed, **params) -> TabularMDP``; ``names()`` lists every accepted name. The generator
+modules (``envs.random_mdp``, ``envs.frozen_lake``, ...) hold the builders and their helpers.
 
 Base names and their parameters:
 
@@ -22,33 +23,18 @@ from collections.abc import Callable
 from typing import Any
 
 from ..mdp import TabularMDP
-from .cyber_mtd import cyber_mtd, cyber_mtd_paper
-from .four_rooms import four_rooms
-from .four_rooms_minigrid import four_rooms_minigrid, render_four_rooms
-from .frozen_lake import frozen_lake
-from .random_mdp import random_mdp
+from . import cyber_mtd, four_rooms, four_rooms_minigrid, frozen_lake, random_mdp
+from .four_rooms_minigrid import render_four_rooms
 
-__all__ = [
-    "ALIASES",
-    "BASE_NAMES",
-    "cyber_mtd",
-    "cyber_mtd_paper",
-    "four_rooms",
-    "four_rooms_minigrid",
-    "frozen_lake",
-    "make",
-    "names",
-    "random_mdp",
-    "render_four_rooms",
-]
+__all__ = ["ALIASES", "BASE_NAMES", "make", "names", "render_four_rooms"]
 
 _BUILDERS: dict[str, tuple[Callable[..., TabularMDP], tuple[str, ...]]] = {
-    "random_mdp": (random_mdp, ("n_states", "n_actions")),
-    "frozen_lake": (frozen_lake, ("size",)),
-    "four_rooms": (four_rooms, ("room_size", "n_doors")),
-    "four_rooms_minigrid": (four_rooms_minigrid, ()),
-    "cyber_mtd": (cyber_mtd, ("noise", "weights", "horizon")),
-    "cyber_mtd_paper": (cyber_mtd_paper, ("noise", "weights")),
+    "random_mdp": (random_mdp.random_mdp, ("n_states", "n_actions")),
+    "frozen_lake": (frozen_lake.frozen_lake, ("size",)),
+    "four_rooms": (four_rooms.four_rooms, ("room_size", "n_doors")),
+    "four_rooms_minigrid": (four_rooms_minigrid.four_rooms_minigrid, ()),
+    "cyber_mtd": (cyber_mtd.cyber_mtd, ("noise", "weights", "horizon")),
+    "cyber_mtd_paper": (cyber_mtd.cyber_mtd_paper, ("noise", "weights")),
 }
 BASE_NAMES = tuple(_BUILDERS)
 
