@@ -68,6 +68,10 @@ def test_version_10_and_missing_data_are_refused(monkeypatch):
         cm.cyber_mtd(10)
     with pytest.raises(ValueError, match="network"):
         cm.cyber_mtd_paper(-1)
+    with pytest.raises(ValueError, match="weights"):
+        cm.cyber_mtd(0, weights="0.8")
+    with pytest.raises(ValueError, match="noise"):
+        cm.cyber_mtd_paper(0, noise=1.5)
     monkeypatch.setattr(cm, "DATA_FILE", "no_such_file.csv")
     with pytest.raises(ValueError, match="no_such_file.csv not found"):
         cm.cyber_mtd(0)

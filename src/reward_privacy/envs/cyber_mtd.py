@@ -122,6 +122,22 @@ def version_configs(version: int) -> tuple[np.ndarray, np.ndarray]:
     return slots[version, :, :3], slots[version, :, 3].astype(np.int64)
 
 
+def _check_weights_noise(weights: object, noise: object) -> tuple[np.ndarray, float]:
+    try:
+        w = np.asarray(weights, dtype=np.float64)
+    except (TypeError, ValueError):
+        w = np.empty(0)
+    if w.shape != (3,) or not np.all(np.isfinite(w)):
+        raise ValueError(f"weights: {weights!r} is not allowed; expected 3 finite numbers for {FEATURES}")
+    try:
+        nz = float(noise)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        nz = float("nan")
+    if not 0.0 <= nz <= 1.0:
+        raise ValueError(f"noise: {noise!r} is outside the allowed range [0, 1]")
+    return w, nz
+
+
 def _column_normalised(F: np.ndarray) -> np.ndarray:
     """Each column over its L2 norm (the code's ``F / norm(F, axis=0)``); an all-zero column stays 0."""
     norm = np.linalg.norm(F, axis=0, keepdims=True)
@@ -135,6 +151,7 @@ def cyber_mtd(version: int, *, noise: float = NOISE, weights: tuple[float, float
     Returns a TabularMDP with P (50, 6, 50), state reward (50,), start uniform, gamma 0.99, H 100.
     """
     version = check_int("version", version, VERSIONS)
+    w, noise = _check_weights_noise(weights, noise)
     X = config_data()
     stream = LegacyStream()
     with stream.temporary_seed(0) as rs:
@@ -148,7 +165,7 @@ def cyber_mtd(version: int, *, noise: float = NOISE, weights: tuple[float, float
         P = np.broadcast_to(base, (S, A, S)).copy()
         s_idx, a_idx = np.meshgrid(np.arange(S), np.arange(A), indexing="ij")
         P[s_idx, a_idx, land] += residual[a_idx]
-        v = np.dot(_column_normalised(netw), np.asarray(weights, dtype=np.float64))
+        v = np.dot(_column_normalised(netw), w)
         delta = rs.random_sample(S // 2) / 5
     R = np.repeat(v, 2)
     R[0::2] -= delta
@@ -160,15 +177,14 @@ def cyber_mtd_paper(network: int, *, noise: float = 0.0,
                     weights: tuple[float, float, float] = PAPER_WEIGHTS) -> TabularMDP:
     """The paper's Cyber Security MDP for AD ``network`` 0..9 (S = A = 50, see the module docstring)."""
     network = check_int("network", network, VERSIONS)
-    if not 0.0 <= float(noise) <= 1.0:
-        raise ValueError(f"noise: {noise!r} is outside the allowed range [0, 1]")
+    w, noise = _check_weights_noise(weights, noise)
     netw = config_data()[network, :, 0, :]  # (25, 3), config-seed order
     S = A = 2 * N_CONFIGS
     target = np.arange(A) // 2  # action a -> configuration a // 2
-    P = np.full((S, A, S), float(noise) / S)
-    P[:, np.arange(A), 2 * target] += (1 - float(noise)) / 2
-    P[:, np.arange(A), 2 * target + 1] += (1 - float(noise)) / 2
-    v = np.dot(_column_normalised(netw), np.asarray(weights, dtype=np.float64))
+    P = np.full((S, A, S), noise / S)
+    P[:, np.arange(A), 2 * target] += (1 - noise) / 2
+    P[:, np.arange(A), 2 * target + 1] += (1 - noise) / 2
+    v = np.dot(_column_normalised(netw), w)
     delta = np.random.default_rng(network).random(N_CONFIGS) / 5
     R = np.repeat(v, 2)
     R[0::2] -= delta
