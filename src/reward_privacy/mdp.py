@@ -37,6 +37,14 @@ FEATURE_KINDS = ("rbf50", "onehot")
 BASELINE_KINDS = ("uniform", "zero")
 
 
+def _as_float_array(field: str, x: object) -> np.ndarray:
+    """A private float64 copy of ``x`` (the caller's array is never frozen or aliased)."""
+    try:
+        return np.array(x, dtype=np.float64, copy=True)
+    except (TypeError, ValueError):
+        raise ValueError(f"{field}: {_fmt(x)} is not a numeric array") from None
+
+
 def _fmt(x: object) -> str:
     s = repr(x)
     return s if len(s) <= 80 else s[:77] + "..."
@@ -68,9 +76,9 @@ class TabularMDP:
     baseline: str = "uniform"
 
     def __post_init__(self) -> None:
-        P = np.asarray(self.P, dtype=np.float64)
-        R = np.asarray(self.reward, dtype=np.float64)
-        mu = np.asarray(self.start, dtype=np.float64)
+        P = _as_float_array("P", self.P)
+        R = _as_float_array("reward", self.reward)
+        mu = _as_float_array("start", self.start)
         if P.ndim != 3 or P.shape[0] != P.shape[2] or 0 in P.shape:
             raise ValueError(f"P: shape {P.shape} is not allowed; expected (S, A, S) with S, A >= 1")
         S, A, _ = P.shape
@@ -109,17 +117,27 @@ class TabularMDP:
             raise ValueError(f"gamma: {gamma!r} is outside the allowed range [0, 1]")
         H = self.horizon
         if H is not None:
-            if isinstance(H, bool) or int(H) != H:
-                raise ValueError(f"horizon: {H!r} is not an integer; expected an int >= 1 or None")
+            try:
+                ok = not isinstance(H, bool) and np.ndim(H) == 0 and int(H) == H
+            except (TypeError, ValueError):
+                ok = False
+            if not ok:
+                raise ValueError(f"horizon: {_fmt(H)} is not an integer; expected an int >= 1 or None")
             H = int(H)
             if H < 1:
                 raise ValueError(f"horizon: {H!r} is not allowed; expected an int >= 1 or None (infinite)")
         elif gamma >= 1.0:
             raise ValueError("gamma: 1.0 with an infinite horizon (horizon=None) has no finite return")
         if self.grid_shape is not None:
-            gs = tuple(int(x) for x in self.grid_shape)
-            if len(gs) != 2 or gs[0] * gs[1] != S:
-                raise ValueError(f"grid_shape: {self.grid_shape!r} does not cover S = {S} states")
+            try:
+                gs = tuple(int(x) for x in self.grid_shape)
+            except (TypeError, ValueError):
+                gs = ()
+            if len(gs) != 2 or min(gs) < 1 or gs[0] * gs[1] != S:
+                raise ValueError(
+                    f"grid_shape: {_fmt(self.grid_shape)} is not allowed; expected (rows, cols) >= 1 "
+                    f"with rows * cols = S = {S}"
+                )
             object.__setattr__(self, "grid_shape", gs)
         if self.baseline not in BASELINE_KINDS:
             raise ValueError(f"baseline: {self.baseline!r} is not allowed; expected one of {BASELINE_KINDS}")
@@ -187,7 +205,13 @@ class TabularMDP:
         missing = [k for k in ("P", "R", "start", "gamma", "horizon") if k not in d]
         if missing:
             raise ValueError(f"{source}: missing keys {missing}; an MDP file needs P, R, start, gamma, horizon")
-        H = int(np.asarray(d["horizon"]))
+        for key in ("gamma", "horizon"):
+            if np.ndim(d[key]) != 0:
+                raise ValueError(f"{source}: {key} has shape {np.shape(d[key])}; expected a scalar")
+        h = np.asarray(d["horizon"])
+        if not np.issubdtype(h.dtype, np.number) or float(h) != int(h):
+            raise ValueError(f"{source}: horizon {h!r} is not an integer; expected an int (0 = infinite)")
+        H = int(h)
         gs = d.get("grid_shape")
         return cls(
             P=np.asarray(d["P"]),
