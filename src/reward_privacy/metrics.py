@@ -168,8 +168,13 @@ def epic(
         D = np.asarray(coverage, dtype=np.float64)
         if D.shape != (S, A, S) or D.min() < 0 or abs(D.sum() - 1.0) > 1e-8:
             raise ValueError(f"coverage: {D.shape} array is not a distribution over ({S}, {A}, {S}) transitions")
-    Ca = canonicalize(lift(a, S, A), gamma, dS, dA)
-    Cb = canonicalize(lift(b, S, A), gamma, dS, dA)
+    La, Lb = lift(a, S, A), lift(b, S, A)
+    Ca, Cb = canonicalize(La, gamma, dS, dA), canonicalize(Lb, gamma, dS, dA)
+    for L, C in ((La, Ca), (Lb, Cb)):
+        # A reward equivalent to zero (pure shaping, or any state reward at gamma = 0) has no
+        # correlation; its canonical form is zero up to rounding relative to the reward's own scale.
+        if np.max(np.abs(C)) <= 1e-12 * max(float(np.max(np.abs(L))), 1e-300):
+            return float("nan")
     return pearson_distance(Ca, Cb, D)
 
 
@@ -189,14 +194,14 @@ def rollout(
     with E* = ``solvers.optimal_return(mdp)`` and E_hat = ``solvers.baseline_return(mdp)`` unless given;
     the clipped value lies in [0, 1].
     """
-    r = solvers.as_reward_sa(mdp, recovered)
-    if r.shape != (mdp.n_states, mdp.n_actions) or not np.all(np.isfinite(r)):
+    rec = np.asarray(recovered, dtype=np.float64)
+    if rec.shape not in ((mdp.n_states,), (mdp.n_states, mdp.n_actions)) or not np.all(np.isfinite(rec)):
         raise ValueError(f"recovered: shape {np.shape(recovered)} or values not allowed; expected a finite (S,) or (S, A)")
     e_star = solvers.optimal_return(mdp) if e_star is None else float(e_star)
     e_hat = solvers.baseline_return(mdp) if e_hat is None else float(e_hat)
     if not e_star > e_hat:
         raise ValueError(f"e_star: {e_star!r} must exceed e_hat {e_hat!r} to normalise a return")
-    J = solvers.solve(mdp, r, inverse_temperature=inverse_temperature).expected_return
+    J = solvers.solve(mdp, rec, inverse_temperature=inverse_temperature).expected_return
     unclipped = (J - e_hat) / (e_star - e_hat)
     return float(np.clip(unclipped, 0.0, 1.0)), float(unclipped)
 
