@@ -121,8 +121,13 @@ def train(
 
     algo._train_step = recording_step  # type: ignore[method-assign]
     ctx = fixed_discount() if cfg["discount_fix"] else contextlib.nullcontext()
-    with ctx, torch.random.fork_rng(devices=[]):
-        algo.train(max_iter=int(cfg["max_iter"]))
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # tiny products: extra threads only contend with other processes
+    try:
+        with ctx, torch.random.fork_rng(devices=[]):
+            algo.train(max_iter=int(cfg["max_iter"]))
+    finally:
+        torch.set_num_threads(threads)
     n_iter = int(record["n_iter"])
     diag = {"n_iter": n_iter, "linf": record["linf"],
             "converged": bool(n_iter < int(cfg["max_iter"]) or record["linf"] <= cfg["linf_eps"])}

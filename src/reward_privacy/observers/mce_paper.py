@@ -25,8 +25,9 @@ rounding (rows of a matrix product; measured bit-identical on small sizes, <= 1e
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -156,6 +157,25 @@ def torch_soft_occupancy(
 
 
 # ---------------------------------------------------------------------- training
+@contextlib.contextmanager
+def _fast_cpu() -> Iterator[None]:
+    """One intra-op thread and subnormals flushed to zero inside the block (both restored after).
+
+    The products here are small (S <= 169), so extra threads only contend with other processes.
+    The RBF features of far-away centres (e.g. 1e-310) and Adam's second moments of their weights are
+    subnormal, and subnormal arithmetic is ~10-50x slower on x86; flushing changes values only below
+    2.2e-308. (torch has no getter for the flush flag; its default, off, is restored.)
+    """
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
+        torch.set_num_threads(threads)
+
+
 def _adam_step(
     p: dict[str, torch.Tensor], g: dict[str, torch.Tensor], m: dict[str, torch.Tensor], v: dict[str, torch.Tensor],
     step: int, lr: float,
@@ -232,7 +252,7 @@ def fit_batch_info(
     linf_out = np.full(B, np.nan)
     gnorm_out = np.full(B, np.nan)
     idx = np.arange(B)  # original index of each row still in the batch
-    with torch.inference_mode():
+    with torch.inference_mode(), _fast_cpu():
         for it in range(1, int(cfg["max_iter"]) + 1):
             r, pre = _forward(p, phi)
             D = torch_soft_occupancy(P, start, r, gamma, H)

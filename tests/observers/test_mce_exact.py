@@ -1,0 +1,72 @@
+"""Exact MCE-IRL: the dual's gradient, Theorem 1 (claim C1) and a negative control."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from reward_privacy import metrics, solvers
+from reward_privacy.observers import mce_exact, observe
+
+from .helpers import meir, random_mdp
+
+
+def test_gradient_matches_finite_differences() -> None:
+    mdp = random_mdp(0, n_states=8, n_actions=3, horizon=25, gamma=0.9)
+    rng = np.random.default_rng(1)
+    demo = solvers.occupancy(mdp, solvers.soft_vi(mdp, inverse_temperature=2.0).policy).state
+    theta = rng.normal(size=8)
+    _, grad, D = mce_exact.dual(mdp, theta, demo)
+    np.testing.assert_allclose(grad, D - demo)
+    eps = 1e-6
+    fd = np.array([
+        (mce_exact.dual(mdp, theta + eps * e, demo)[0] - mce_exact.dual(mdp, theta - eps * e, demo)[0]) / (2 * eps)
+        for e in np.eye(8)
+    ])
+    np.testing.assert_allclose(grad, fd, atol=1e-7)
+    # the learner occupancy is the t < H one: mass sum_{t<H} gamma^t and equal to solvers.occupancy
+    pi = solvers.soft_vi(mdp, theta).policy
+    np.testing.assert_allclose(D, solvers.occupancy(mdp, pi).state, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("seed", "S", "A", "H", "gamma", "fraction"),
+    [(0, 12, 3, 40, 0.9, 0.2), (1, 12, 3, 40, 0.9, 0.9), (2, 20, 2, 60, 0.95, 0.5), (3, 30, 5, 100, 0.9, 0.7)],
+)
+def test_theorem1_recovers_lambda_r_plus_c(seed: int, S: int, A: int, H: int, gamma: float, fraction: float) -> None:
+    mdp = random_mdp(seed, S, A, H, gamma)
+    m = meir(mdp, fraction)
+    assert 0 < m.lam < 250
+    res = observe("mce_exact", mdp, state_occupancy=m.state_occupancy)
+    theta = res.reward
+    assert res.diagnostics["converged"]
+    assert metrics.pearson(mdp.reward, theta) > 0.9999
+    assert metrics.epic(mdp.reward, theta, gamma=0.99) < 1e-3
+    slope = np.polyfit(mdp.reward, theta, 1)[0]
+    assert slope == pytest.approx(m.lam, rel=1e-4)
+    clipped, unclipped = metrics.rollout(mdp, theta)
+    assert clipped == pytest.approx(1.0, abs=1e-6)
+    # the recovered reward's soft-optimal policy is the MEIR policy itself
+    pi = solvers.soft_vi(mdp, theta).policy
+    assert np.max(np.abs(pi - m.policy)) < 1e-6
+
+
+def test_negative_control_recovers_the_other_reward() -> None:
+    mdp = random_mdp(7, n_states=12, n_actions=3, horizon=40)
+    r2 = np.random.default_rng(99).uniform(-1, 1, 12)
+    demo = solvers.solve(mdp, r2, inverse_temperature=3.0).state_occupancy  # optimal for 3 r2, not r
+    theta = observe("mce_exact", mdp, state_occupancy=demo).reward
+    assert metrics.pearson(r2, theta) > 0.9999
+    assert metrics.pearson(mdp.reward, theta) == pytest.approx(metrics.pearson(mdp.reward, r2), abs=1e-4)
+
+
+def test_demo_mass_is_rescaled_and_deterministic() -> None:
+    mdp = random_mdp(4, n_states=8, n_actions=2, horizon=20)
+    demo = meir(mdp, 0.5).state_occupancy
+    a = mce_exact.observe(mdp, state_occupancy=demo)
+    b = mce_exact.observe(mdp, state_occupancy=3.0 * demo)
+    assert b.diagnostics["demo_rescale"] == pytest.approx(1 / 3)
+    np.testing.assert_allclose(a.reward, b.reward, atol=1e-6)
+    assert np.array_equal(a.reward, mce_exact.observe(mdp, state_occupancy=demo).reward)
+    with pytest.raises(ValueError, match="params"):
+        mce_exact.observe(mdp, state_occupancy=demo, lr=0.1)

@@ -1,0 +1,116 @@
+"""mce_paper (batched torch) against imitation's MCEIRL, against single runs, and against mce_exact."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from scipy import stats
+
+from reward_privacy import metrics, solvers
+from reward_privacy.observers import mce_exact, mce_imitation, mce_paper, observe
+
+from .helpers import meir, random_mdp
+
+
+def test_torch_soft_occupancy_matches_numpy_solvers() -> None:
+    mdp = random_mdp(0, n_states=7, n_actions=3, horizon=15, gamma=0.9)
+    R = np.random.default_rng(1).normal(size=(3, 7))
+    D = mce_paper.torch_soft_occupancy(
+        torch.as_tensor(np.array(mdp.P)), torch.as_tensor(np.array(mdp.start)), torch.as_tensor(R), mdp.gamma, 15
+    ).numpy()
+    pi = solvers.soft_vi(mdp, R).policy  # (3, H, S, A)
+    occ_h = solvers.occupancy(mdp, pi, stationary=False).state
+    # H+1 terms: the H-term occupancy plus gamma^H d_H, d_H = d_{H-1} P_pi
+    d_last = np.stack([solvers.occupancy(mdp.replace(horizon=16, gamma=1.0), np.concatenate([p, p[-1:]])).state
+                       - solvers.occupancy(mdp.replace(gamma=1.0), p).state for p in pi])
+    np.testing.assert_allclose(D, occ_h + 0.9**15 * d_last, atol=1e-12)
+    D_h = mce_paper.torch_soft_occupancy(
+        torch.as_tensor(np.array(mdp.P)), torch.as_tensor(np.array(mdp.start)), torch.as_tensor(R), mdp.gamma, 15,
+        terms=15,
+    ).numpy()
+    np.testing.assert_allclose(D_h, occ_h, atol=1e-12)
+
+
+def test_upstream_imitation_drops_the_discount_and_our_patch_restores_it() -> None:
+    from imitation.algorithms import mce_irl
+
+    mdp = random_mdp(2, n_states=6, n_actions=3, horizon=20, gamma=0.8)
+    env = mce_imitation.make_env(mdp)
+    r = 3.0 * mdp.reward
+    pi_disc = mce_irl.mce_partition_fh(env, reward=r, discount=0.8)[2]
+    pi_undisc = mce_irl.mce_partition_fh(env, reward=r, discount=1.0)[2]
+    _, with_disc = mce_irl.mce_occupancy_measures(env, pi=pi_disc, discount=0.8)
+    _, with_undisc = mce_irl.mce_occupancy_measures(env, pi=pi_undisc, discount=0.8)
+    _, upstream = mce_irl.mce_occupancy_measures(env, reward=r, discount=0.8)
+    # Upstream bug (imitation 1.0.1 and HEAD): the soft-optimal policy is planned with discount 1.
+    np.testing.assert_allclose(upstream, with_undisc, atol=1e-12)
+    assert np.max(np.abs(upstream - with_disc)) > 1e-3
+    with mce_imitation.fixed_discount():
+        _, patched = mce_irl.mce_occupancy_measures(env, reward=r, discount=0.8)
+    np.testing.assert_allclose(patched, with_disc, atol=1e-12)
+    _, restored = mce_irl.mce_occupancy_measures(env, reward=r, discount=0.8)
+    np.testing.assert_allclose(restored, upstream, atol=0)
+
+
+@pytest.mark.parametrize(("seed", "dtype"), [(1, "float64"), (1, "float32"), (3, "float64")])
+def test_same_init_agrees_with_imitation(seed: int, dtype: str) -> None:
+    mdp = random_mdp(seed, n_states=9, n_actions=3, horizon=40, gamma=0.8)
+    demo = meir(mdp, 0.6).state_occupancy
+    r_im, _, diag = mce_imitation.train(mdp, demo, seed=seed, dtype=dtype)
+    net0 = mce_imitation.make_reward_net(mce_imitation.make_env(mdp), seed, dtype=dtype)
+    init = mce_paper.params_from_state_dicts([net0.state_dict()])
+    fit = mce_paper.fit_batch_info(mdp, demo[None], [0], init=init)
+    assert fit.n_iter[0] == diag["n_iter"] and fit.converged[0]
+    np.testing.assert_allclose(fit.rewards[0], r_im, atol=1e-4)
+    # without the discount fix imitation learns something else (the fix matters here)
+    r_up, _, _ = mce_imitation.train(mdp, demo, seed=seed, dtype=dtype, discount_fix=False)
+    assert np.max(np.abs(r_up - r_im)) > 1e-3
+
+
+def test_fit_batch_equals_single_runs() -> None:
+    mdp = random_mdp(4, n_states=10, n_actions=3, horizon=40, gamma=0.85)
+    fracs = [0.2, 0.5, 0.8, 0.95]
+    occ = np.stack([meir(mdp, f).state_occupancy for f in fracs])
+    seeds = [0, 1, 2, 3]
+    batch = mce_paper.fit_batch_info(mdp, occ, seeds, max_iter=300)
+    assert len(set(batch.n_iter.tolist())) > 1  # runs stopped at different iterations
+    for b in range(4):
+        single = mce_paper.fit_batch_info(mdp, occ[b : b + 1], [seeds[b]], max_iter=300)
+        assert single.n_iter[0] == batch.n_iter[b]
+        np.testing.assert_allclose(single.rewards[0], batch.rewards[b], rtol=0, atol=1e-10)
+    again = mce_paper.fit_batch(mdp, occ, seeds, max_iter=300)
+    assert np.array_equal(again, batch.rewards)  # same inputs, same bytes
+    other = mce_paper.fit_batch(mdp, occ[:1], [7], max_iter=300)
+    assert not np.allclose(other[0], batch.rewards[0])  # the seed sets the initialisation
+
+
+def test_mce_paper_and_mce_exact_agree_on_easy_cases() -> None:
+    for seed in (5, 6):
+        mdp = random_mdp(seed, n_states=12, n_actions=3, horizon=60, gamma=0.85)
+        demo = meir(mdp, 0.7).state_occupancy
+        rp = observe("mce_paper", mdp, state_occupancy=demo, seed=seed)
+        re = observe("mce_exact", mdp, state_occupancy=demo)
+        assert rp.diagnostics["converged"]
+        assert np.sign(metrics.pearson(mdp.reward, rp.reward)) == np.sign(metrics.pearson(mdp.reward, re.reward)) == 1
+        assert metrics.pearson(rp.reward, re.reward) > 0.99
+        assert stats.spearmanr(rp.reward, re.reward)[0] > 0.95
+
+
+def test_observe_from_trajectories_and_errors() -> None:
+    from reward_privacy import rollout
+
+    mdp = random_mdp(8, n_states=6, n_actions=2, horizon=20)
+    m = meir(mdp, 0.5)
+    traj = rollout.sample_trajectories(mdp, m.policy, 10, np.random.default_rng(0))
+    res = observe("mce_paper", mdp, trajectories=traj, seed=0, max_iter=50)
+    direct = observe("mce_paper", mdp, state_occupancy=rollout.empirical_occupancy(mdp, traj), seed=0, max_iter=50)
+    assert np.array_equal(res.reward, direct.reward)
+    with pytest.raises(ValueError, match="exactly one"):
+        observe("mce_paper", mdp, seed=0)
+    with pytest.raises(ValueError, match="observer"):
+        observe("mce_nope", mdp, state_occupancy=m.state_occupancy)
+    with pytest.raises(ValueError, match="params"):
+        observe("mce_paper", mdp, state_occupancy=m.state_occupancy, learning_rate=0.1)
+    with pytest.raises(ValueError, match="seeds"):
+        mce_paper.fit_batch(mdp, np.stack([m.state_occupancy] * 2), [0])
