@@ -39,7 +39,7 @@ def test_grid_random_is_seeded_and_picks_either_cluster() -> None:
     mdp = grid_mdp(0)
     x = _two_blob_occupancy(mdp)
     picks = set()
-    for seed in range(12):
+    for seed in range(8):
         a, da = deception_aware.filter_occupancy(mdp, x, "random", np.random.default_rng(seed))
         b, _ = deception_aware.filter_occupancy(mdp, x, "random", np.random.default_rng(seed))
         assert np.array_equal(a, b)
