@@ -278,3 +278,15 @@ def test_cli_plan_writes_fields(tmp_path, base):
     assert float(z["e_star"]) == pytest.approx(ref.e_star)
     assert main(["plan", "--mdp", str(tmp_path / "m.npz"), "--planner", "mm", "--anti-reward", "tau_kl",
                  "--e-min", "1e6", "--seed", "0", "--out", str(out)]) == 2
+
+
+@pytest.mark.parametrize("density", [1.0, 0.15])
+def test_fast_batched_solver_equals_solvers(density):
+    from reward_privacy.planners._fast import soft_vi_occupancy
+
+    mdp = random_tabular_mdp(np.random.default_rng(9), n_states=10, n_actions=3, horizon=20, density=density)
+    rew = np.random.default_rng(1).normal(size=(4, 10, 3))
+    pi, rho = soft_vi_occupancy(mdp, rew, 250.0)
+    ref_pi = solvers.soft_vi(mdp, rew, inverse_temperature=250.0).policy
+    np.testing.assert_allclose(pi, ref_pi, atol=1e-10)
+    np.testing.assert_allclose(rho, solvers.occupancy(mdp, ref_pi, stationary=False).state_action, atol=1e-10)

@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import solvers
 from ..mdp import TabularMDP
+from ._fast import soft_vi_occupancy
 from ._search import LAM_MAX, TOL, bisect_batch, bisect_scalar
 from ._types import PlanResult
 
@@ -24,8 +25,7 @@ N_ITER = 750
 def evaluate_batch(mdp: TabularMDP, lams: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For lambdas (b,): E (b,), time-varying policies (b, H, S, A), occupancies rho_sa (b, S, A)."""
     R = mdp.reward_sa
-    pi = solvers.soft_vi(mdp, np.asarray(lams)[:, None, None] * R, inverse_temperature=1.0).policy
-    rho = solvers.occupancy(mdp, pi, stationary=False).state_action
+    pi, rho = soft_vi_occupancy(mdp, np.asarray(lams)[:, None, None] * R, 1.0)
     return solvers.expected_return(rho, R), pi, rho
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import solvers
 from ..mdp import TabularMDP
+from ._fast import soft_vi_occupancy
 from ._search import LAM_MAX, TOL, SearchResult, bisect_batch, bisect_scalar
 from ._types import PlanResult
 
@@ -44,8 +45,7 @@ def evaluate_batch(mdp: TabularMDP, r_minus: np.ndarray, lams: np.ndarray):
     """For lambdas (b,): E (b,), soft-VI policies (b, H, S, A), occupancies rho_sa (b, S, A)."""
     R = mdp.reward_sa
     rew = np.asarray(lams)[:, None, None] * R + r_minus
-    pi = solvers.soft_vi(mdp, rew, inverse_temperature=INVERSE_TEMPERATURE).policy
-    rho = solvers.occupancy(mdp, pi, stationary=False).state_action
+    pi, rho = soft_vi_occupancy(mdp, rew, INVERSE_TEMPERATURE)
     return solvers.expected_return(rho, R), pi, rho
 
 

@@ -1,0 +1,98 @@
+"""Planner timings on the paper's environments -> benchmarks/results/planners.json.
+
+MM (bisection, primal-dual, discounted LP over the 11-point grid; the finite-horizon LP at r = 0.5) and
+MEIR over the grid, on Random MDP seed 9, Frozen Lake 5x5 seed 0, Four Rooms 13x13 seed 43, with the
+tau-KL anti-reward (n_iter 750) and Jensen-Shannon (n_iter 101). Targets: the grid under 1 s on the
+small environments and under 5 s on Four Rooms 13x13; the discounted LP under 50 ms at 169 x 4.
+
+Run: ``.venv/bin/python benchmarks/bench_planners.py [--skip-finite-lp-large]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from reward_privacy import anti_rewards, envs, planners
+from reward_privacy.planners import lp as LP
+
+ENVS = (("random_mdp", 9), ("frozen_lake_5x5", 0), ("four_rooms_13x13", 43))
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def bench_env(name: str, seed: int, finite_lp: bool) -> dict:
+    mdp = envs.make(name, seed)
+    ref, t_ref = _timed(lambda: planners.reference(mdp))
+    grid = planners.constraint_grid(ref)
+    row: dict = {"env": name, "seed": seed, "S": mdp.n_states, "A": mdp.n_actions, "H": mdp.horizon,
+                 "e_star": ref.e_star, "e_hat": ref.e_hat, "reference_s": t_ref}
+    meir, t = _timed(lambda: planners.plan_grid(mdp, "meir", grid, ref=ref))
+    row["meir_grid_s"] = t
+    row["meir_iterations"] = [r.diagnostics["iterations"] for r in meir]
+    for anti_name in ("tau_kl", "jensen_shannon"):
+        anti, t_anti = _timed(lambda: anti_rewards.make(anti_name, mdp, ref, rng=0))
+        d: dict = {"anti_reward_s": t_anti, "e_minus": anti.e_minus}
+        pts = grid if anti.e_minus <= grid[0] else grid[grid >= anti.e_minus]
+        d["n_points"] = int(pts.size)
+        for method in ("bisection", "primal_dual", "lp_discounted"):
+            res, t = _timed(lambda: planners.plan_grid(mdp, "mm", pts, ref=ref, anti_reward=anti, method=method))
+            d[f"{method}_grid_s"] = t
+            d[f"{method}_lams"] = [r.lam for r in res]
+            if method != "lp_discounted":
+                d[f"{method}_iterations"] = [r.diagnostics["iterations"] for r in res]
+                d[f"{method}_min_slack_stationary"] = min(r.diagnostics["constraint_slack"] for r in res)
+            else:
+                d["lp_discounted_solve_ms"] = [1e3 * r.diagnostics["lp_seconds"] for r in res]
+        if finite_lp:
+            e = float(planners.constraint_grid(ref, [0.5])[0])
+            b = planners.plan(mdp, "mm", e_min=e, ref=ref, anti_reward=anti)
+            for lp_method in ("highs", "highs-ipm"):
+                try:
+                    l = LP.solve_finite(mdp, anti.reward, b.diagnostics["e_search"], method=lp_method)
+                except RuntimeError as exc:
+                    d[f"finite_lp_{lp_method}_error"] = str(exc)
+                    continue
+                d["finite_lp_method"] = lp_method
+                d["finite_lp_s"] = l.seconds
+                d["finite_lp_objective"] = l.objective
+                d["finite_lp_lam_at_r0.5"] = l.lam
+                d["bisection_objective_at_r0.5"] = b.diagnostics["objective_search"]
+                d["bisection_lam_at_r0.5"] = b.lam
+                d["lp_gap_rel_at_r0.5"] = (l.objective - b.diagnostics["objective_search"]) / abs(l.objective)
+                break
+        row[anti_name] = d
+    return row
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--skip-finite-lp-large", action="store_true", help="no finite-horizon LP on Four Rooms")
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "planners.json"))
+    args = ap.parse_args()
+    rows = []
+    for name, seed in ENVS:
+        rows.append(bench_env(name, seed, finite_lp=not (args.skip_finite_lp_large and name.startswith("four"))))
+        r = rows[-1]
+        print(f"{name}: MEIR grid {r['meir_grid_s']:.3f}s, MM tau_kl grid {r['tau_kl']['bisection_grid_s']:.3f}s, "
+              f"primal-dual {r['tau_kl']['primal_dual_grid_s']:.3f}s, "
+              f"LP (discounted) max {max(r['tau_kl']['lp_discounted_solve_ms']):.1f} ms", flush=True)
+    out = {"machine": platform.platform(), "python": platform.python_version(), "numpy": np.__version__,
+           "targets": {"grid_small_s": 1.0, "grid_four_rooms_13x13_s": 5.0, "lp_discounted_169x4_ms": 50.0},
+           "results": rows}
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(out, indent=1, default=float) + "\n")
+    print(f"-> {args.out}")
+
+
+if __name__ == "__main__":
+    main()
