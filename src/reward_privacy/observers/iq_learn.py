@@ -23,7 +23,7 @@ at once with batched matrix products; the grid of Figure 4 is B = 22 runs per (e
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -156,11 +156,34 @@ def fit_batch(
         def q_all() -> torch.Tensor:
             return params[0]
 
+    n_threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # tiny batched networks: one thread is fastest; restored below
+    try:
+        losses = _optimise(params, q_all, s_b, a_b, s2_b, alpha=alpha, gamma=gamma, lr=lr)
+    finally:
+        torch.set_num_threads(n_threads)
+    return _results(mdp, q_all, losses, seeds, alpha=alpha, gamma=gamma, lr=lr, bs=bs, model=model)
+
+
+def _optimise(
+    params: list[torch.Tensor],
+    q_all: Callable[[], torch.Tensor],
+    s_b: torch.Tensor,
+    a_b: torch.Tensor,
+    s2_b: torch.Tensor,
+    *,
+    alpha: float,
+    gamma: float,
+    lr: float,
+) -> np.ndarray:
+    """Adam on the summed per-run losses over minibatches ``s_b[u, b, i]`` (U, B, bs); returns each
+    run's loss per update, (U, B)."""
+    B = s_b.shape[1]
     opt = torch.optim.Adam(params, lr=lr, fused=True)
     bidx = torch.arange(B)[:, None]
     c_chi = 1.0 / (4.0 * alpha)
-    losses = np.empty(int(n_updates))
-    for u in range(int(n_updates)):
+    losses = np.empty((s_b.shape[0], B))
+    for u in range(s_b.shape[0]):
         Q = q_all()  # all S states at once: cheaper than gathering 2 x bs feature rows when S <= 2 bs
         V = alpha * torch.logsumexp(Q / alpha, dim=-1)  # (B, S)
         s, a, s2 = s_b[u], a_b[u], s2_b[u]
@@ -172,8 +195,24 @@ def fit_batch(
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
-        losses[u] = float(loss.detach()) / B
+        losses[u] = loss_b.detach().numpy()
+    return losses
 
+
+def _results(
+    mdp: TabularMDP,
+    q_all: Callable[[], torch.Tensor],
+    losses: np.ndarray,
+    seeds: Sequence[int],
+    *,
+    alpha: float,
+    gamma: float,
+    lr: float,
+    bs: int,
+    model: str,
+) -> list[ObserverResult]:
+    """Recovered rewards r = Q - gamma P V of every run (float64)."""
+    B = len(seeds)
     with torch.no_grad():
         Q = q_all().double().numpy()  # (B, S, A)
     V = alpha * _logsumexp(Q / alpha)  # (B, S)
@@ -182,9 +221,8 @@ def fit_batch(
     out = []
     for b in range(B):
         diag = {
-            "final_loss": float(losses[-50:].mean()),
-            "n_updates": int(n_updates),
-            "n_transitions": int(N),
+            "final_loss": float(losses[-50:, b].mean()),
+            "n_updates": int(losses.shape[0]),
             "alpha": float(alpha),
             "lr": float(lr),
             "batch_size": int(bs),
