@@ -34,3 +34,19 @@ def test_baseline_dqfn_cli_bad_sigma(tmp_path, capsys) -> None:
     mdp.save(tmp_path / "m.npz")
     rc = main(["baseline", "dqfn", "--mdp", str(tmp_path / "m.npz"), "--sigma", "-1", "--out", str(tmp_path / "d.npz")])
     assert rc == 2 and "sigma" in capsys.readouterr().err
+
+
+def test_dqfn_compare_tau_kl_at_e_dp() -> None:
+    from reward_privacy import observers
+    from reward_privacy.baselines import dqfn, dqfn_compare
+
+    mdp = envs.make("frozen_lake", 0, size=5)
+    res = dqfn.train(mdp, sigma=0.5, seed=0, total_timesteps=1500, learning_starts=300, target_update_interval=200)
+    out = dqfn_compare.compare(mdp, res, observer="mce_exact", anti_rewards={"tau_kl": {}})
+    assert out["e_dp"] == pytest.approx(res.expected_return)
+    # MM meets its (clipped) constraint E_min = E_dp
+    assert out["tau_kl_e_min"] >= min(out["e_dp"], out["e_star"]) - 1e-9
+    assert out["tau_kl_return"] == pytest.approx(out["tau_kl_e_min"], abs=1e-3)
+    # the DQFN score is the observer's on the DQFN policy's exact state occupancy
+    rec = observers.observe("mce_exact", mdp, state_occupancy=res.state_occupancy, seed=0)
+    assert out["dqfn_pearson"] == pytest.approx(np.corrcoef(rec.state_reward, mdp.reward)[0, 1], abs=1e-9)
