@@ -45,11 +45,11 @@ algorithms:
 # Observers. Keys are the wildcards {observer}. n_demos: trajectories sampled from the private policy
 # (null: the observer is given the true state occupancy). params go to observers.observe(**params).
 observers:
-  mce_paper: {n_demos: null, params: {}}
-  mce_exact: {n_demos: null, params: {}}
+  mce_paper: {n_demos: null, params: {lr: 0.01, max_iter: 1000, linf_eps: 0.001, grad_l2_eps: 0.0001, hidden: 256, features: rbf50}}
+  mce_exact: {n_demos: null, params: {gtol: 1.0e-9, max_iter: 20000, l2: 0.0}}
   irl_max: {n_demos: null, params: {}}
   irl_random: {n_demos: null, params: {}}
-  iq_learn: {n_demos: 10, params: {}}
+  iq_learn: {n_demos: 10, params: {alpha: 0.05, lr: 0.0001, batch_size: 64, n_updates: 4688, model: mlp, features: rbf50}}
 
 # Experiments: which (env, seeds) x algorithms x observers are run. Seeds per seeds.txt of the code.
 experiments:
@@ -116,7 +116,8 @@ dqfn:
   sigmas: [0.25, 0.5, 0.75, 1.0]
   fig2_env: four_rooms
   fig2_sigmas: [0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
-  params: {total_timesteps: 200000}
+  params: {total_timesteps: 200000, learning_starts: 50000, target_update_interval: 10000, learning_rate: 0.0001,
+           batch_size: 32, train_freq: 4, exploration_fraction: 0.1, exploration_final_eps: 0.05, gamma: 0.99}
   # MM (and MEIR for Figure 3) solved at E_min = E_dp; Table 1 row -> algorithm key.
   compare: {mm_tau: mm_tau_kl, mm_rho: w1_nn_sa, meir: meir}
   observer: mce_paper

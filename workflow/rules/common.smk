@@ -1,5 +1,6 @@
 # Validation, wildcard constraints, parameter helpers and target lists. No rules here.
 import hashlib
+import sys
 import json
 from pathlib import Path
 
@@ -9,6 +10,7 @@ from snakemake.utils import validate
 validate(config, schema="../schemas/config.schema.yaml")
 
 REPO = Path(workflow.basedir)
+PYTHON = sys.executable  # the locked environment's interpreter (jupytext, nbconvert)
 SRC = REPO / "src" / "reward_privacy"
 TARGETS_YAML = str(REPO / "workflow" / "resources" / "published_targets.yaml")
 

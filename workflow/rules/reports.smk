@@ -11,8 +11,8 @@ rule report_replication:
     log:
         "logs/reports/replication.log",
     shell:
-        "(jupytext --to ipynb --set-kernel python3 --execute --run-path . -o {output.ipynb} {input.nb:q}"
-        " && jupyter nbconvert --to html {output.ipynb} --output-dir results/reports) > {log} 2>&1"
+        "({PYTHON} -m jupytext --to ipynb --set-kernel python3 --execute --run-path . -o {output.ipynb} {input.nb:q}"
+        " && {PYTHON} -m nbconvert --to html {output.ipynb} --output-dir results/reports) > {log} 2>&1"
 
 
 rule report_observer_strength:
@@ -27,5 +27,5 @@ rule report_observer_strength:
     log:
         "logs/reports/observer_strength.log",
     shell:
-        "(jupytext --to ipynb --set-kernel python3 --execute --run-path . -o {output.ipynb} {input.nb:q}"
-        " && jupyter nbconvert --to html {output.ipynb} --output-dir results/reports) > {log} 2>&1"
+        "({PYTHON} -m jupytext --to ipynb --set-kernel python3 --execute --run-path . -o {output.ipynb} {input.nb:q}"
+        " && {PYTHON} -m nbconvert --to html {output.ipynb} --output-dir results/reports) > {log} 2>&1"

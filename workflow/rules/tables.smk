@@ -58,6 +58,9 @@ rule claims:
         curves=[f"results/aggregate/{x}_curves.csv" for x in EXPERIMENTS],
         dqfn="results/aggregate/dqfn_summary.csv",
         dqfn_curve="results/aggregate/dqfn_noise_curve.csv",
+        table1="paper_tables/table1_vs_dqfn.csv",
+        table3="paper_tables/table3_vs_meir.csv",
+        table4="paper_tables/table4_anti_rewards.csv",
         lib=LIB_AGG,
     output:
         md="paper_tables/claims.md",

@@ -15,7 +15,7 @@ import pandas as pd  # noqa: E402
 from reward_privacy.io_utils import read_json, write_csv  # noqa: E402
 from reward_privacy.stats import bootstrap_ci  # noqa: E402
 
-POLICY_METRICS = ("policy_return", "entropy")
+POLICY_METRICS = ("policy_return", "entropy", "lam")
 KEYS = ["env", "algorithm", "observer"]
 
 

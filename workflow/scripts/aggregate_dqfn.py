@@ -20,8 +20,8 @@ def main(sm) -> None:
             for metric in ("pearson", "pearson_abs", "epic", "rollout_unclipped", "policy_return"):
                 rows.append({"env": d["env"], "algorithm": algo, "seed": d["seed"], "sigma": d["sigma"],
                              "metric": metric, "value": vals[metric]})
-        for algo, reason in d["infeasible"].items():
-            print(f"[aggregate_dqfn] infeasible: {d['env']} sigma {d['sigma']} seed {d['seed']} {algo}: {reason}",
+        for algo, reason in d["clipped"].items():
+            print(f"[aggregate_dqfn] clipped: {d['env']} sigma {d['sigma']} seed {d['seed']} {algo}: {reason}",
                   file=sys.stderr)
     df = pd.DataFrame(rows, columns=["env", "algorithm", "seed", "sigma", "metric", "value"])
     df = df.sort_values(["env", "algorithm", "seed", "sigma", "metric"], kind="stable")

@@ -1,8 +1,8 @@
 """Rule dqfn_compare: MM (tau-KL, rho W-1 NN) and MEIR at E_min = E_dp; MCE-IRL on all of them and DQFN.
 
 Table 1 uses the signed Pearson and EPIC of each recovered reward. A planner whose constraint E_dp is
-outside its feasible range (below its anti-reward's E-, or below E_hat for MEIR) is recorded as
-infeasible with the reason, never dropped silently.
+below its feasible range (its anti-reward's E-, or E_hat for MEIR) is solved at the lowest feasible
+E_min instead (a less private point for MM), and the clipping is recorded in "clipped".
 """
 import sys
 import time
@@ -35,23 +35,26 @@ def main(sm) -> None:
                                      **algo.get("anti_reward_params", {}))
             kwargs.update(anti_reward=anti, method=cfg["method"])
             low = float(anti.e_minus)
-        if e_min < low:
-            infeasible[row] = f"E_dp = {e_min:.6g} is below the planner's lowest return {low:.6g}"
+        target = e_min
+        if e_min < low:  # below what this planner can reach: solve at its lowest feasible return (recorded)
+            target = low
+            infeasible[row] = (f"E_dp = {e_min:.6g} is below the planner's lowest return {low:.6g}; "
+                               f"solved at E_min = {low:.6g} instead")
             print(f"[dqfn_compare] {row}: {infeasible[row]}", file=sys.stderr)
-            continue
-        res = planners.plan(mdp, algo["planner"], e_min=e_min, **kwargs, **cfg["planning_params"])
-        rows[row] = {"occ": np.asarray(res.state_occupancy), "policy_return": float(res.expected_return)}
+        res = planners.plan(mdp, algo["planner"], e_min=target, **kwargs, **cfg["planning_params"])
+        rows[row] = {"occ": np.asarray(res.state_occupancy), "policy_return": float(res.expected_return),
+                     "e_min": target}
     names = list(rows)
     occ = np.stack([rows[n]["occ"] for n in names])
-    if cfg["observer"] == "mce_paper" and not cfg["observer_params"]:
+    if cfg["observer"] == "mce_paper":
         from reward_privacy.observers import mce_paper
 
-        rec = list(mce_paper.fit_batch(mdp, occ, [seed] * len(names)))
+        rec = list(mce_paper.fit_batch(mdp, occ, [seed] * len(names), **cfg["observer_params"]))
     else:
         rec = [observers.observe(cfg["observer"], mdp, state_occupancy=o, seed=seed, **cfg["observer_params"]).reward
                for o in occ]
     out = {"env": sm.wildcards.denv, "sigma": float(sm.wildcards.sigma), "seed": seed, "e_min": e_min,
-           "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "infeasible": infeasible, "rows": {}}
+           "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "clipped": infeasible, "rows": {}}
     for n, r in zip(names, rec, strict=True):
         s = metrics.score(mdp, r)
         out["rows"][n] = {**{k: float(v) for k, v in s.items()}, "policy_return": rows[n]["policy_return"]}

@@ -17,23 +17,34 @@ from reward_privacy.mdp import TabularMDP, load_npz  # noqa: E402
 
 
 def recover(sm, cfg, mdp, pol, seed):
-    """Recovered rewards, one per constraint point (list of (S,) or (S, A) arrays)."""
+    """Recovered rewards, one per constraint point (list of (S,) or (S, A) arrays).
+
+    mce_paper (true occupancy) and iq_learn (sampled demonstrations) are fitted in one batch over the
+    points; the other observers point by point. Demonstrations for point i use default_rng([seed, i]).
+    """
     name, n_demos = cfg["key"], cfg["n_demos"]
     occ = pol["state_occupancy"]  # (B, S)
-    if name == "mce_paper" and n_demos is None and not cfg["params"]:
+    B = occ.shape[0]
+    trajs = None
+    if n_demos is not None:
+        trajs = [rollout.sample_trajectories(mdp, pol["policy"][i], int(n_demos), np.random.default_rng([seed, i]))
+                 for i in range(B)]
+    if name == "mce_paper" and trajs is None:
         from reward_privacy.observers import mce_paper
 
-        return list(mce_paper.fit_batch(mdp, occ, [seed] * occ.shape[0]))
+        return list(mce_paper.fit_batch(mdp, occ, [seed] * B, **cfg["params"]))
+    if name == "iq_learn" and trajs is not None:
+        from reward_privacy.observers import iq_learn
+
+        return [np.asarray(r.reward) for r in iq_learn.fit_batch(mdp, trajs, [seed] * B, **cfg["params"])]
     out = []
-    for i in range(occ.shape[0]):
-        if n_demos is None:
+    for i in range(B):
+        if trajs is None:
             res = observers.observe(name, mdp, state_occupancy=occ[i], seed=seed, **cfg["params"])
         else:
-            rng = np.random.default_rng([seed, i])
-            traj = rollout.sample_trajectories(mdp, pol["policy"][i], int(n_demos), rng)
-            res = observers.observe(name, mdp, trajectories=traj, seed=seed, **cfg["params"])
+            res = observers.observe(name, mdp, trajectories=trajs[i], seed=seed, **cfg["params"])
         out.append(np.asarray(res.reward))
-        print(f"[observe] point {i + 1}/{occ.shape[0]} done", file=sys.stderr)
+        print(f"[observe] point {i + 1}/{B} done", file=sys.stderr)
     return out
 
 
@@ -58,7 +69,7 @@ def main(sm) -> None:
         if cfg["grid_baseline"] == "e_minus":
             s["rollout"], s["rollout_unclipped"] = metrics.rollout(mdp, rec, e_star=float(ref.e_star), e_hat=base)
         runs.append({**{k: float(v) for k, v in s.items()},
-                     **{k: point[k] for k in ("r", "e_min", "policy_return", "policy_return_raw", "entropy")}})
+                     **{k: point[k] for k in ("r", "e_min", "policy_return", "policy_return_raw", "entropy", "lam")}})
     write_json(sm.output[0], {**head, "runs": runs})
     print(f"[observe] {head['env']} seed {seed} {head['algorithm']} {cfg['key']}: "
           f"mean |pearson| {np.mean([r['pearson_abs'] for r in runs]):.3f} ({time.perf_counter() - t0:.1f} s)",

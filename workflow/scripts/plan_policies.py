@@ -26,6 +26,14 @@ def normalised(e: np.ndarray, base: float, e_star: float) -> np.ndarray:
     return np.clip((np.maximum(e, base) - base) / (e_star - base), 0.0, 1.0)
 
 
+def skip(sm, meta: dict, exc: Exception) -> None:
+    """Write the skip marker (never silent): npz with skipped=1, JSON with the reason."""
+    meta.update(skipped=True, reason=str(exc))
+    print(f"[plan] SKIPPED {meta['env']} seed {meta['seed']} {meta['algorithm']}: {exc}", file=sys.stderr)
+    save_npz(sm.output.npz, skipped=np.asarray(1))
+    write_json(sm.output.meta, meta)
+
+
 def main(sm) -> None:
     cfg = sm.params.cfg
     algo = cfg["algorithm"]
@@ -44,11 +52,7 @@ def main(sm) -> None:
         try:
             planners.check_anti_reward(ref, anti, seed=seed)
         except planners.SeedSkipped as exc:
-            meta.update(skipped=True, reason=str(exc))
-            print(f"[plan] SKIPPED {sm.wildcards.env} seed {seed} {cfg['key']}: {exc}", file=sys.stderr)
-            save_npz(sm.output.npz, skipped=np.asarray(1))
-            write_json(sm.output.meta, meta)
-            return
+            return skip(sm, meta, exc)
     if algo.get("grid_baseline", "e_hat") == "e_minus":
         if anti is None:
             raise ValueError(f"algorithms.{cfg['key']}.grid_baseline: e_minus needs an anti_reward")
@@ -65,9 +69,13 @@ def main(sm) -> None:
             kwargs[key] = algo[key]
     if algo["planner"] == "mm_mix":
         kwargs["anti_reward"] = algo["anti_reward"]
+        kwargs["anti_params"] = dict(algo.get("anti_reward_params", {}))
     elif anti is not None:
         kwargs["anti_reward"] = anti
-    results = planners.plan_grid(mdp, algo["planner"], e_mins, ref=ref, seed=seed, **kwargs)
+    try:
+        results = planners.plan_grid(mdp, algo["planner"], e_mins, ref=ref, seed=seed, **kwargs)
+    except planners.SeedSkipped as exc:  # MM^mix: one of its modes' anti-rewards failed the check
+        return skip(sm, meta, exc)
     ret = np.array([float(r.expected_return) for r in results])
     save_npz(sm.output.npz,
              skipped=np.asarray(0),
