@@ -199,6 +199,20 @@ def table_inputs(wildcards):
             "skipped": f"results/aggregate/{t['experiment']}_skipped.csv"}
 
 
+def dqfn_mdp(wildcards):
+    return {"mdp": f"results/mdps/{config['dqfn']['envs'][wildcards.denv]}/seed_{wildcards.seed}.npz",
+            "ref": f"results/mdps/{config['dqfn']['envs'][wildcards.denv]}/seed_{wildcards.seed}_ref.npz"}
+
+
+def curves_csv(*experiments):
+    return [f"results/aggregate/{x}_curves.csv" for x in experiments]
+
+
+def python_exe(wildcards):
+    """The interpreter running Snakemake (the locked venv), for jupytext / nbconvert."""
+    return PYTHON
+
+
 TABLES = list(config["tables"])
 FIGURES = ["fig2_dqfn_reward_vs_noise", "fig3_occupancy_four_rooms", "fig4_vs_iq_learn", "fig5_vs_mce_irl",
            "fig6_deception_aware", "figA_mm_modes", "figA_mmbe_mix", "figA_entropy", "figA_envs"]
@@ -221,4 +235,5 @@ def all_summaries():
 def get_paper_targets():
     """Everything `snakemake` builds by default: tables, figures, claims, provenance, reports."""
     return [*table_files(), *figure_files(), "paper_tables/claims.md", "paper_tables/PROVENANCE.md",
+            "paper_tables/runs_mce.csv", "paper_tables/runs_anti_rewards.csv",
             *[f"results/reports/{r}.html" for r in REPORTS]]

@@ -1,8 +1,3 @@
-def dqfn_mdp(wildcards):
-    return {"mdp": f"results/mdps/{config['dqfn']['envs'][wildcards.denv]}/seed_{wildcards.seed}.npz",
-            "ref": f"results/mdps/{config['dqfn']['envs'][wildcards.denv]}/seed_{wildcards.seed}_ref.npz"}
-
-
 rule dqfn_train:
     """DQN with functional noise at one noise level sigma: greedy policy and its exact occupancy."""
     input:

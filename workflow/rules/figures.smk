@@ -1,7 +1,3 @@
-def curves_csv(*experiments):
-    return [f"results/aggregate/{x}_curves.csv" for x in experiments]
-
-
 rule fig2:
     input:
         curve="results/aggregate/dqfn_noise_curve.csv",

@@ -10,9 +10,11 @@ rule report_replication:
         html=report("results/reports/replication.html", category="Reports"),
     log:
         "logs/reports/replication.log",
+    params:
+        python=python_exe,
     shell:
-        "({PYTHON} -m jupytext --to ipynb --set-kernel python3 --execute --run-path . -o {output.ipynb} {input.nb:q}"
-        " && {PYTHON} -m nbconvert --to html {output.ipynb} --output-dir results/reports) > {log} 2>&1"
+        "({params.python} -m jupytext --to ipynb --set-kernel python3 --execute --run-path . -o {output.ipynb} {input.nb:q}"
+        " && {params.python} -m nbconvert --to html {output.ipynb} --output-dir results/reports) > {log} 2>&1"
 
 
 rule report_observer_strength:
@@ -26,6 +28,8 @@ rule report_observer_strength:
         html=report("results/reports/observer_strength.html", category="Reports"),
     log:
         "logs/reports/observer_strength.log",
+    params:
+        python=python_exe,
     shell:
-        "({PYTHON} -m jupytext --to ipynb --set-kernel python3 --execute --run-path . -o {output.ipynb} {input.nb:q}"
-        " && {PYTHON} -m nbconvert --to html {output.ipynb} --output-dir results/reports) > {log} 2>&1"
+        "({params.python} -m jupytext --to ipynb --set-kernel python3 --execute --run-path . -o {output.ipynb} {input.nb:q}"
+        " && {params.python} -m nbconvert --to html {output.ipynb} --output-dir results/reports) > {log} 2>&1"

@@ -85,3 +85,17 @@ rule provenance:
         cfg=provenance_params,
     script:
         "../scripts/provenance.py"
+
+
+rule committed_runs:
+    """Per-run values behind Tables 3 and 4, kept next to the tables (the honesty test reruns a sample)."""
+    input:
+        mce="results/aggregate/mce_runs.csv",
+        anti="results/aggregate/anti_rewards_runs.csv",
+    output:
+        mce="paper_tables/runs_mce.csv",
+        anti="paper_tables/runs_anti_rewards.csv",
+    log:
+        "logs/tables/committed_runs.log",
+    shell:
+        "(cp {input.mce:q} {output.mce:q} && cp {input.anti:q} {output.anti:q}) > {log} 2>&1"

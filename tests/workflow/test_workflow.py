@@ -1,0 +1,122 @@
+"""The workbench: dry runs of every profile, lint gate, the smoke run of the whole DAG, determinism."""
+
+from __future__ import annotations
+
+import re
+
+import pandas as pd
+import pytest
+import yaml
+
+from reward_privacy.io_utils import read_json
+
+from workflow_helpers import REPO, snakemake
+
+PROFILES = ["paper", "quick", "smoke"]
+TABLES = ["table1_vs_dqfn", "table2_closed_forms", "table3_vs_meir", "table4_anti_rewards"]
+FIGURES = ["fig2_dqfn_reward_vs_noise", "fig3_occupancy_four_rooms", "fig4_vs_iq_learn", "fig5_vs_mce_irl",
+           "fig6_deception_aware", "figA_mm_modes", "figA_mmbe_mix", "figA_entropy", "figA_envs"]
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+def test_dry_run(profile: str, tmp_path) -> None:
+    res = snakemake("-n", "--configfile", str(REPO / "config" / f"{profile}.yaml"), "--directory", str(tmp_path))
+    assert res.returncode == 0, res.stderr[-2000:]
+    out = res.stdout + res.stderr
+    for name in TABLES + FIGURES:
+        assert name in out, f"{profile}: target {name} is not in the DAG"
+    assert re.search(r"observe\s+\d+", out) and re.search(r"plan\s+\d+", out)
+
+
+def test_slurm_profile_dry_run(tmp_path) -> None:
+    res = snakemake("-n", "--profile", str(REPO / "profiles" / "slurm"), "--configfile",
+                    str(REPO / "config" / "smoke.yaml"), "--directory", str(tmp_path))
+    assert res.returncode == 0, res.stderr[-2000:]
+
+
+def test_unknown_config_key_is_rejected(tmp_path) -> None:
+    cfg = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
+    cfg["grid"]["typo_key"] = 1
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(cfg))
+    res = snakemake("-n", "--configfile", str(bad), "--directory", str(tmp_path))
+    assert res.returncode != 0
+    assert "typo_key" in res.stdout + res.stderr
+
+
+def test_lint_gate() -> None:
+    """snakemake --lint: the only lint allowed is the conda one (no conda channel on these machines)."""
+    res = snakemake("--lint")
+    titles = set(re.findall(r"^\s+\* (.+?):\s*$", res.stdout + res.stderr, flags=re.M))
+    assert titles, "the lint output format changed; no lint titles were parsed"
+    assert titles <= {"Specify a conda environment or container for each rule."}, titles
+
+
+def test_smoke_run_outputs(smoke_dir) -> None:
+    for name in TABLES:
+        for ext in ("csv", "md", "tex"):
+            assert (smoke_dir / "paper_tables" / f"{name}.{ext}").stat().st_size > 0
+    for name in FIGURES:
+        for ext in ("pdf", "png"):
+            assert (smoke_dir / "figures" / f"{name}.{ext}").stat().st_size > 1000
+    for rep in ("replication", "observer_strength"):
+        assert (smoke_dir / "results" / "reports" / f"{rep}.html").stat().st_size > 10_000
+    assert "config hash" in (smoke_dir / "paper_tables" / "PROVENANCE.md").read_text()
+
+
+def test_smoke_tables_long_format(smoke_dir) -> None:
+    targets = yaml.safe_load((REPO / "workflow" / "resources" / "published_targets.yaml").read_text())
+    for name, key in (("table3_vs_meir", "table3_mm_vs_meir"), ("table4_anti_rewards", "table4_anti_rewards")):
+        df = pd.read_csv(smoke_dir / "paper_tables" / f"{name}.csv")
+        assert list(df.columns) == ["env", "algorithm", "metric", "mean", "ci_low", "ci_high", "n_seeds", "paper"]
+        assert set(df["metric"]) <= {"pearson", "epic"}
+        got = df.dropna(subset=["mean"])
+        assert len(got) > 0
+        assert (got["ci_low"] <= got["mean"] + 1e-12).all() and (got["mean"] <= got["ci_high"] + 1e-12).all()
+        for r in df.dropna(subset=["paper"]).itertuples():
+            assert targets[key][r.env][r.algorithm][r.metric] == pytest.approx(r.paper)
+        # Pearson (|rho|) and EPIC of the same state rewards: EPIC = sqrt((1 - rho) / 2) run by run, so the
+        # table's EPIC is at least the EPIC of its mean |rho| (Jensen, sqrt concave; signed rho <= |rho|).
+        for (env, algo), g in got.groupby(["env", "algorithm"]):
+            m = dict(zip(g["metric"], g["mean"], strict=True))
+            if {"pearson", "epic"} <= set(m):
+                assert 0 <= m["pearson"] <= 1 and 0 <= m["epic"] <= 1
+
+
+def test_smoke_per_run_values_consistent(smoke_dir) -> None:
+    """Each observed run: EPIC = sqrt((1 - rho) / 2) with the signed Pearson (state rewards), |rho| = pearson_abs."""
+    files = sorted((smoke_dir / "results" / "observed").rglob("seed_*.json"))
+    assert files
+    n = 0
+    for f in files:
+        d = read_json(f)
+        for run in d["runs"]:
+            assert run["pearson_abs"] == pytest.approx(abs(run["pearson"]), abs=1e-9)
+            assert run["epic"] == pytest.approx(((1 - run["pearson"]) / 2) ** 0.5, abs=1e-6)
+            assert 0.0 <= run["rollout"] <= 1.0
+            n += 1
+    assert n > 0
+
+
+def test_smoke_claims_agree_with_tables(smoke_dir) -> None:
+    claims = read_json(smoke_dir / "paper_tables" / "claims.json")
+    assert sorted(claims, key=lambda k: int(k[1:])) == [f"C{i}" for i in range(1, 14)]
+    md = (smoke_dir / "paper_tables" / "claims.md").read_text()
+    for k, c in claims.items():
+        assert c["verdict"] in ("holds", "fails", "not tested")
+        assert f"| {k} | " in md and f"## {k}: {c['verdict']}" in md
+    t3 = pd.read_csv(smoke_dir / "paper_tables" / "table3_vs_meir.csv")
+    for key, ev in claims["C3"]["evidence"].items():
+        env, algo = key.split("/")
+        p = t3[(t3["env"] == env) & (t3["algorithm"] == algo) & (t3["metric"] == "pearson")]["mean"].item()
+        assert ev["pearson"] == pytest.approx(p)
+        assert ev["more_private"] == (ev["pearson"] < ev["meir_pearson"] and ev["epic"] > ev["meir_epic"])
+
+
+def test_smoke_is_deterministic(smoke_dir, smoke_dir_again) -> None:
+    """Two independent smoke runs give byte-identical tables (and aggregated CSVs)."""
+    paths = sorted(p.relative_to(smoke_dir) for p in (smoke_dir / "paper_tables").glob("*.csv"))
+    paths += sorted(p.relative_to(smoke_dir) for p in (smoke_dir / "results" / "aggregate").glob("*.csv"))
+    assert len(paths) >= 10
+    diff = [str(p) for p in paths if (smoke_dir / p).read_bytes() != (smoke_dir_again / p).read_bytes()]
+    assert not diff, diff

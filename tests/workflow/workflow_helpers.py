@@ -1,0 +1,23 @@
+"""Helpers to run the repository's Snakefile with the venv's snakemake."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+
+
+def snakemake(*args: str, cwd: Path = REPO, timeout: int = 600) -> subprocess.CompletedProcess:
+    """Run the venv's snakemake with the repository's Snakefile; capture text output."""
+    cmd = [SNAKEMAKE, "--snakefile", str(REPO / "Snakefile"), *args]
+    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def smoke_run(directory: Path) -> subprocess.CompletedProcess:
+    return snakemake("--cores", "2", "--configfile", str(REPO / "config" / "smoke.yaml"),
+                     "--directory", str(directory), "--quiet", "rules")
+
+
