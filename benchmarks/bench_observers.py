@@ -8,7 +8,8 @@ beside the paper's Table 3 (targets.yaml) and the authors'-code calibration valu
 (original_code.md Part 1). Timings: mce_paper per (env, algorithm) cell of 5 seeds x 11 points and
 per run, and mce_exact per run on the same occupancies. Skipped seeds (E- > E_hat) are logged.
 
-Run: ``.venv/bin/python benchmarks/bench_observers.py`` (single-threaded torch).
+Run: ``.venv/bin/python benchmarks/bench_observers.py`` (single-threaded torch). Times are wall-clock
+and process CPU seconds (the two differ on a shared machine).
 """
 
 from __future__ import annotations
@@ -51,10 +52,11 @@ def main() -> int:
     cells: dict[str, dict] = {}
     skipped: list[str] = []
     exact_times: list[float] = []
+    exact_cpu: list[float] = []
     t_all = time.perf_counter()
     for env, seeds in ENVS.items():
         for algo, (planner, anti, tkey) in ALGOS.items():
-            pear, epic, fit_seconds, n_iter, n_runs, plan_seconds = [], [], 0.0, [], 0, 0.0
+            pear, epic, fit_seconds, fit_cpu, n_iter, n_runs, plan_seconds = [], [], 0.0, 0.0, [], 0, 0.0
             for seed in seeds:
                 mdp = envs.make(env, seed)
                 ref = planners.reference(mdp)
@@ -68,9 +70,10 @@ def main() -> int:
                     continue
                 plan_seconds += time.perf_counter() - t0
                 occ = np.stack([p.state_occupancy for p in plans])
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 fit = mce_paper.fit_batch_info(mdp, occ, list(range(len(plans))))
                 fit_seconds += time.perf_counter() - t0
+                fit_cpu += time.process_time() - c0
                 n_iter += fit.n_iter.tolist()
                 n_runs += len(plans)
                 for k, frac in enumerate(fractions):
@@ -80,9 +83,10 @@ def main() -> int:
                     epic.append(metrics.epic(mdp.state_reward, fit.rewards[k]))
                 if algo == "meir":  # mce_exact timing on the same occupancies
                     for k in range(1, len(plans)):
-                        t0 = time.perf_counter()
+                        t0, c0 = time.perf_counter(), time.process_time()
                         mce_exact.fit(mdp, occ[k])
                         exact_times.append(time.perf_counter() - t0)
+                        exact_cpu.append(time.process_time() - c0)
             t = targets.get(env, {}).get(tkey, {})
             cells[f"{env}/{algo}"] = {
                 "env": env, "algorithm": algo, "n_seeds": n_runs // len(fractions),
@@ -91,6 +95,7 @@ def main() -> int:
                 "paper_table3": {"pearson": t.get("pearson"), "epic": t.get("epic")},
                 "authors_code_abs_pearson": AUTHORS_CODE[env][algo],
                 "mce_paper_cell_seconds": fit_seconds,
+                "mce_paper_cell_cpu_seconds": fit_cpu,
                 "mce_paper_seconds_per_run": fit_seconds / max(n_runs, 1),
                 "mce_paper_iterations_mean": float(np.mean(n_iter)) if n_iter else None,
                 "mce_paper_runs_at_cap": int(np.sum(np.asarray(n_iter) >= mce_paper.DEFAULTS["max_iter"])),
@@ -99,13 +104,14 @@ def main() -> int:
             c = cells[f"{env}/{algo}"]
             print(f"{env:16s} {algo:10s} |rho| {c['mean_abs_pearson']:.3f} (paper {t.get('pearson')}, "
                   f"authors' code {AUTHORS_CODE[env][algo]}) EPIC {c['mean_epic']:.3f} (paper {t.get('epic')}) "
-                  f"mce_paper {fit_seconds:.1f} s/cell, iters {c['mce_paper_iterations_mean']:.0f}, "
+                  f"mce_paper {fit_seconds:.1f} s/cell ({fit_cpu:.1f} s CPU), iters {c['mce_paper_iterations_mean']:.0f}, "
                   f"at cap {c['mce_paper_runs_at_cap']}", flush=True)
     out = {
         "cells": cells,
         "skipped": skipped,
         "mce_exact_seconds_per_run": {"mean": float(np.mean(exact_times)), "max": float(np.max(exact_times)),
-                                      "n": len(exact_times)},
+                                      "median": float(np.median(exact_times)), "n": len(exact_times),
+                                      "cpu_mean": float(np.mean(exact_cpu)), "cpu_max": float(np.max(exact_cpu))},
         "targets": {"mce_paper_cell_seconds": 15.0, "mce_exact_seconds_per_run": 1.0},
         "total_seconds": time.perf_counter() - t_all,
         "machine": {"python": sys.version.split()[0], "torch": torch.__version__, "platform": platform.platform(),

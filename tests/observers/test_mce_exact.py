@@ -29,6 +29,21 @@ def test_gradient_matches_finite_differences() -> None:
     np.testing.assert_allclose(D, solvers.occupancy(mdp, pi).state, atol=1e-12)
 
 
+def test_hessian_matches_finite_differences_of_the_gradient() -> None:
+    mdp = random_mdp(1, n_states=7, n_actions=3, horizon=15, gamma=0.9)
+    demo = meir(mdp, 0.5).state_occupancy
+    theta = np.random.default_rng(0).normal(size=7)
+    f, grad, H = mce_exact.dual_hessian(mdp, theta, demo)
+    f0, grad0, _ = mce_exact.dual(mdp, theta, demo)
+    assert f == pytest.approx(f0) and np.allclose(grad, grad0)
+    eps = 1e-6
+    fd = np.stack([(mce_exact.dual(mdp, theta + eps * e, demo)[1] - mce_exact.dual(mdp, theta - eps * e, demo)[1])
+                   / (2 * eps) for e in np.eye(7)])
+    np.testing.assert_allclose(H, fd, atol=1e-8)
+    np.testing.assert_allclose(H @ np.ones(7), 0.0, atol=1e-12)  # a constant shift changes nothing
+    assert np.linalg.eigvalsh(H).min() > -1e-12  # convex
+
+
 @pytest.mark.parametrize(
     ("seed", "S", "A", "H", "gamma", "fraction"),
     [(0, 12, 3, 40, 0.9, 0.2), (1, 12, 3, 40, 0.9, 0.9), (2, 20, 2, 60, 0.95, 0.5), (3, 30, 5, 100, 0.9, 0.7)],
@@ -40,6 +55,9 @@ def test_theorem1_recovers_lambda_r_plus_c(seed: int, S: int, A: int, H: int, ga
     res = observe("mce_exact", mdp, state_occupancy=m.state_occupancy)
     theta = res.reward
     assert res.diagnostics["converged"]
+    if seed == 0:  # the L-BFGS solver reaches the same solution
+        alt = observe("mce_exact", mdp, state_occupancy=m.state_occupancy, method="lbfgs", max_iter=5000)
+        np.testing.assert_allclose(alt.reward, theta, atol=1e-6)
     assert metrics.pearson(mdp.reward, theta) > 0.9999
     assert metrics.epic(mdp.reward, theta, gamma=0.99) < 1e-3
     slope = np.polyfit(mdp.reward, theta, 1)[0]

@@ -9,7 +9,9 @@ is convex, and its exact gradient is ``D_theta - D_E`` with the learner occupanc
 ``D_theta = sum_{t<H} gamma^t d_t`` (no gamma^H d_H term: that term is imitation's off-by-one). L is
 invariant to ``theta + c`` only when ``sum D_E`` equals the learner's mass ``sum_{t<H} gamma^t``; a
 demonstration with another mass (e.g. an empirical one over H+1 observations) is rescaled to that mass
-first (recorded in ``diagnostics["demo_rescale"]``). L-BFGS (scipy) runs until ``max|grad| <= gtol``.
+first (recorded in ``diagnostics["demo_rescale"]``). A damped Newton method with the exact Hessian
+(forward-mode through soft VI and the occupancy; default) or L-BFGS (scipy, ``method="lbfgs"``) runs
+until ``max|grad| <= gtol``.
 The returned reward is centred (mean 0); any constant is equivalent.
 
 For the occupancy of a MEIR policy ``RL(lambda* r)`` the solution is ``lambda* r + c`` (Theorem 1,
@@ -23,15 +25,17 @@ from typing import Any
 
 import numpy as np
 from scipy import optimize
+from threadpoolctl import threadpool_limits
 
 from .. import solvers
 from ..mdp import TabularMDP
 from ..rollout import Trajectories
 from .base import ObserverResult, check_occupancy, demo_occupancy
 
-__all__ = ["DEFAULTS", "dual", "fit", "observe"]
+__all__ = ["DEFAULTS", "METHODS", "dual", "dual_hessian", "fit", "observe"]
 
-DEFAULTS: dict[str, Any] = {"gtol": 1e-9, "max_iter": 20_000, "l2": 0.0}
+DEFAULTS: dict[str, Any] = {"gtol": 1e-9, "max_iter": 200, "l2": 0.0, "method": "newton"}
+METHODS = ("newton", "lbfgs")
 
 
 def dual(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -63,10 +67,102 @@ def dual(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[float, n
     return f, D - demo, D
 
 
+def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(L, grad, Hess)`` with the exact Hessian ``Hess[j, s] = dD_theta(s)/dtheta(j)`` (S, S).
+
+    Forward-mode differentiation along all S directions at once (tangents indexed ``[j, s]``):
+    ``dQ_t[j, s, a] = 1[j = s] + gamma sum_s2 P[s, a, s2] dV_{t+1}[j, s2]``,
+    ``dV_t = sum_a pi_t dQ_t``, ``dpi_t = pi_t (dQ_t - dV_t)``, and forward
+    ``dd_{t+1}[j] = sum_{s,a} (dd_t[j, s] pi_t + d_t[s] dpi_t[j]) P[s, a, .]``, ``Hess = sum_{t<H} gamma^t dd_t``.
+    Memory H S^2 (the dV_t) plus H S A.
+    """
+    S, A, H, g = mdp.n_states, mdp.n_actions, int(mdp.horizon), float(mdp.gamma)
+    Pf = mdp.P.reshape(S * A, S)
+    PfT = np.ascontiguousarray(Pf.T)
+    th = np.asarray(theta, dtype=np.float64)
+    eye3 = np.eye(S)[:, :, None]  # d theta(s) / d theta(j) broadcast over a: [j, s, a]
+    pi = np.empty((H, S, A))
+    dV = np.empty((H + 1, S, S))  # dV[t][j, s]; dV[H] = 0
+    dV[H] = 0.0
+    keep_dq = H * S * S * A * 8 <= 256 * 2**20  # cache dQ_t for the forward pass when it fits in 256 MiB
+    dQs = np.empty((H, S, S, A)) if keep_dq else None
+    v = None
+    for t in range(H - 1, -1, -1):
+        q = np.broadcast_to(th[:, None], (S, A)) if v is None else th[:, None] + g * (Pf @ v).reshape(S, A)
+        m = q.max(axis=1, keepdims=True)
+        z = np.exp(q - m)
+        zs = z.sum(axis=1, keepdims=True)
+        v = m[:, 0] + np.log(zs[:, 0])
+        pi[t] = z / zs
+        dQ = eye3 + g * (dV[t + 1] @ PfT).reshape(S, S, A)
+        dV[t] = np.einsum("jsa,sa->js", dQ, pi[t])
+        if dQs is not None:
+            dQs[t] = dQ
+    d = mdp.start.copy()
+    dd = np.zeros((S, S))
+    D = np.zeros(S)
+    Hs = np.zeros((S, S))
+    gt = 1.0
+    for t in range(H):
+        D += gt * d
+        Hs += gt * dd
+        if t + 1 < H:
+            dQ = dQs[t] if dQs is not None else eye3 + g * (dV[t + 1] @ PfT).reshape(S, S, A)
+            dpi = pi[t] * (dQ - dV[t][:, :, None])
+            dsa = dd[:, :, None] * pi[t] + d[None, :, None] * dpi  # [j, s, a]
+            dd = dsa.reshape(S, S * A) @ Pf
+            d = (d[:, None] * pi[t]).reshape(S * A) @ Pf
+        gt *= g
+    f = float(mdp.start @ v - th @ demo)
+    return f, D - demo, 0.5 * (Hs + Hs.T)
+
+
+def _newton(mdp: TabularMDP, demo: np.ndarray, l2: float, gtol: float, max_iter: int) -> tuple[np.ndarray, int, int]:
+    """Damped Newton on the dual: ``(Hess + mu I) step = -grad`` with backtracking (Armijo) on L.
+
+    The constant direction (and states the demonstration never visits) make Hess singular; the
+    damping ``mu`` (relative to the largest eigenvalue, adapted) keeps each step a descent step.
+    Returns ``(theta, iterations, evaluations)``.
+    """
+    S = mdp.n_states
+    th = np.zeros(S)
+    mu = 1e-6
+    n_eval = 0
+    f, grad, Hs = dual_hessian(mdp, th, demo)
+    f, grad, Hs = f + 0.5 * l2 * th @ th, grad + l2 * th, Hs + l2 * np.eye(S)
+    n_eval += 1
+    it = 0
+    for it in range(1, max_iter + 1):
+        if np.max(np.abs(grad)) <= gtol:
+            break
+        w, U = np.linalg.eigh(Hs)
+        scale = max(float(w[-1]), 1e-300)
+        step = -(U @ ((U.T @ grad) / (np.maximum(w, 0.0) + mu * scale)))
+        slope = float(grad @ step)
+        t = 1.0
+        while True:
+            th_new = th + t * step
+            f_new, _, _ = dual(mdp, th_new, demo)
+            f_new += 0.5 * l2 * th_new @ th_new
+            n_eval += 1
+            if f_new <= f + 1e-4 * t * slope or t < 1e-10:
+                break
+            t *= 0.5
+        mu = max(mu * 0.3, 1e-12) if t == 1.0 else min(mu * 10.0, 1.0)
+        th = th_new
+        f, grad, Hs = dual_hessian(mdp, th, demo)
+        f, grad, Hs = f + 0.5 * l2 * th @ th, grad + l2 * th, Hs + l2 * np.eye(S)
+        n_eval += 1
+        if t < 1e-10:
+            break
+    return th, it, n_eval
+
+
 def fit(mdp: TabularMDP, demo: np.ndarray, **params: Any) -> tuple[np.ndarray, dict[str, Any]]:
     """Solve the dual for demonstration occupancy ``demo`` (S,). Returns ``(theta (S,), diagnostics)``.
 
-    ``params``: ``gtol`` (stop at max|grad| <= gtol), ``max_iter`` (L-BFGS iterations), ``l2`` (an
+    ``params``: ``method`` ("newton" or "lbfgs"), ``gtol`` (stop at max|grad| <= gtol), ``max_iter``
+    (iterations), ``l2`` (an
     optional ``l2/2 |theta|^2`` term, 0 by default: the plain MCE-IRL dual).
     """
     cfg = {**DEFAULTS, **params}
@@ -89,15 +185,22 @@ def fit(mdp: TabularMDP, demo: np.ndarray, **params: Any) -> tuple[np.ndarray, d
         f, grad, _ = dual(mdp, th, demo)
         return f + 0.5 * l2 * float(th @ th), grad + l2 * th
 
-    res = optimize.minimize(
-        fun, np.zeros(mdp.n_states), jac=True, method="L-BFGS-B",
-        options={"maxiter": int(cfg["max_iter"]), "gtol": float(cfg["gtol"]), "ftol": 0.0, "maxcor": 30,
-                 "maxfun": 4 * int(cfg["max_iter"])},
-    )
-    theta = res.x - res.x.mean()
-    _, grad = fun(res.x)
+    if cfg["method"] not in METHODS:
+        raise ValueError(f"method: {cfg['method']!r} is not allowed; expected one of {METHODS}")
+    if cfg["method"] == "newton":
+        with threadpool_limits(1):  # small products: BLAS threads only contend with other processes
+            x, nit, nfev = _newton(mdp, demo, l2, float(cfg["gtol"]), int(cfg["max_iter"]))
+    else:
+        res = optimize.minimize(
+            fun, np.zeros(mdp.n_states), jac=True, method="L-BFGS-B",
+            options={"maxiter": int(cfg["max_iter"]), "gtol": float(cfg["gtol"]), "ftol": 0.0, "maxcor": 30,
+                     "maxfun": 4 * int(cfg["max_iter"])},
+        )
+        x, nit, nfev = res.x, int(res.nit), int(res.nfev)
+    theta = x - x.mean()
+    _, grad = fun(x)
     gmax = float(np.max(np.abs(grad)))
-    diag = {"n_iter": int(res.nit), "n_eval": int(res.nfev), "grad_max": gmax,
+    diag = {"method": cfg["method"], "n_iter": nit, "n_eval": nfev, "grad_max": gmax,
             "converged": bool(gmax <= 10 * float(cfg["gtol"])), "demo_rescale": float(rescale)}
     return theta, diag
 
