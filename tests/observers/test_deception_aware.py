@@ -67,7 +67,10 @@ def test_irl_max_observer_runs_mce_on_the_filtered_occupancy() -> None:
     res = observe("irl_max", mdp, state_occupancy=m.state_occupancy, seed=0, irl="mce_exact", max_iter=200)
     filtered, _ = deception_aware.filter_occupancy(mdp, m.state_occupancy, "max", np.random.default_rng(0))
     direct = observe("mce_exact", mdp, state_occupancy=filtered, max_iter=200)
+    assert np.all(np.isfinite(res.reward))
     np.testing.assert_allclose(res.reward, direct.reward)
+    # the most visited kept states get the highest recovered reward
+    assert int(np.argmax(res.reward)) in np.flatnonzero(filtered)
     assert res.name == "irl_max" and res.diagnostics["irl"] == "mce_exact"
     res_p = observe("irl_random", mdp, state_occupancy=m.state_occupancy, seed=3, max_iter=20)
     assert res_p.reward.shape == (12,) and res_p.name == "irl_random"

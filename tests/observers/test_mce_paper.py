@@ -114,3 +114,14 @@ def test_observe_from_trajectories_and_errors() -> None:
         observe("mce_paper", mdp, state_occupancy=m.state_occupancy, learning_rate=0.1)
     with pytest.raises(ValueError, match="seeds"):
         mce_paper.fit_batch(mdp, np.stack([m.state_occupancy] * 2), [0])
+
+
+def test_registry_dispatches_iq_learn_lazily() -> None:
+    from reward_privacy import rollout
+
+    mdp = random_mdp(9, n_states=6, n_actions=2, horizon=10)
+    traj = rollout.sample_trajectories(mdp, meir(mdp, 0.5).policy, 3, np.random.default_rng(0))
+    res = observe("iq_learn", mdp, trajectories=traj, seed=0, n_updates=5)
+    assert res.name == "iq_learn" and res.reward.shape == (6, 2) and res.state_reward.shape == (6,)
+    with pytest.raises(ValueError, match="trajectories"):
+        observe("iq_learn", mdp, state_occupancy=np.ones(6))

@@ -36,6 +36,8 @@ __all__ = ["DEFAULTS", "METHODS", "dual", "dual_hessian", "fit", "observe"]
 
 DEFAULTS: dict[str, Any] = {"gtol": 1e-9, "max_iter": 200, "l2": 0.0, "method": "newton"}
 METHODS = ("newton", "lbfgs")
+MIN_CURVATURE = 1e-12  # absolute floor on the damped Hessian's eigenvalues (occupancy units)
+MAX_STEP = 20.0  # largest Newton step per coordinate (reward units)
 
 
 def dual(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -136,8 +138,11 @@ def _newton(mdp: TabularMDP, demo: np.ndarray, l2: float, gtol: float, max_iter:
         if np.max(np.abs(grad)) <= gtol:
             break
         w, U = np.linalg.eigh(Hs)
-        scale = max(float(w[-1]), 1e-300)
-        step = -(U @ ((U.T @ grad) / (np.maximum(w, 0.0) + mu * scale)))
+        scale = max(float(w[-1]), MIN_CURVATURE)
+        step = -(U @ ((U.T @ grad) / (np.maximum(w, 0.0) + mu * scale + MIN_CURVATURE)))
+        big = float(np.max(np.abs(step)))
+        if big > MAX_STEP:  # a trust region: directions of no curvature (unvisited states) move slowly
+            step *= MAX_STEP / big
         slope = float(grad @ step)
         t = 1.0
         while True:
