@@ -5,7 +5,9 @@ MEIR over the grid, on Random MDP seed 9, Frozen Lake 5x5 seed 0, Four Rooms 13x
 tau-KL anti-reward (n_iter 750) and Jensen-Shannon (n_iter 101). Targets: the grid under 1 s on the
 small environments and under 5 s on Four Rooms 13x13; the discounted LP under 50 ms at 169 x 4.
 
-Run: ``.venv/bin/python benchmarks/bench_planners.py [--skip-finite-lp-large]``.
+Run: ``.venv/bin/python benchmarks/bench_planners.py [--env NAME ...] [--skip-finite-lp-large]``
+(``--env`` reruns some environments and keeps the others' rows from the existing JSON). On Four Rooms the
+primal-dual search is capped at ``--pd-cap-large`` evaluations per point (it converges slowly there).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ def _timed(fn):
     return out, time.perf_counter() - t0
 
 
-def bench_env(name: str, seed: int, finite_lp: bool) -> dict:
+def bench_env(name: str, seed: int, finite_lp: bool, pd_cap: int | None = None) -> dict:
     mdp = envs.make(name, seed)
     ref, t_ref = _timed(lambda: planners.reference(mdp))
     grid = planners.constraint_grid(ref)
@@ -45,7 +47,12 @@ def bench_env(name: str, seed: int, finite_lp: bool) -> dict:
         pts = grid if anti.e_minus <= grid[0] else grid[grid >= anti.e_minus]
         d["n_points"] = int(pts.size)
         for method in ("bisection", "primal_dual", "lp_discounted"):
-            res, t = _timed(lambda: planners.plan_grid(mdp, "mm", pts, ref=ref, anti_reward=anti, method=method))
+            kw = {"n_iter": pd_cap} if (method == "primal_dual" and pd_cap) else {}
+            res, t = _timed(lambda: planners.plan_grid(mdp, "mm", pts, ref=ref, anti_reward=anti, method=method, **kw))
+            if method != "lp_discounted":
+                d[f"{method}_converged"] = [r.diagnostics["converged"] for r in res]
+                if kw:
+                    d[f"{method}_n_iter_cap"] = pd_cap
             d[f"{method}_grid_s"] = t
             d[f"{method}_lams"] = [r.lam for r in res]
             if method != "lp_discounted":
@@ -77,11 +84,19 @@ def bench_env(name: str, seed: int, finite_lp: bool) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--skip-finite-lp-large", action="store_true", help="no finite-horizon LP on Four Rooms")
+    ap.add_argument("--env", action="append", help="only these environments (default: all three)")
+    ap.add_argument("--pd-cap-large", type=int, default=200, help="primal-dual evaluations cap on Four Rooms")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "planners.json"))
     args = ap.parse_args()
+    prev = json.loads(Path(args.out).read_text())["results"] if Path(args.out).exists() else []
     rows = []
     for name, seed in ENVS:
-        rows.append(bench_env(name, seed, finite_lp=not (args.skip_finite_lp_large and name.startswith("four"))))
+        if args.env and name not in args.env:
+            rows.extend(r for r in prev if r["env"] == name)
+            continue
+        large = name.startswith("four")
+        rows.append(bench_env(name, seed, finite_lp=not (args.skip_finite_lp_large and large),
+                              pd_cap=args.pd_cap_large if large else None))
         r = rows[-1]
         print(f"{name}: MEIR grid {r['meir_grid_s']:.3f}s, MM tau_kl grid {r['tau_kl']['bisection_grid_s']:.3f}s, "
               f"primal-dual {r['tau_kl']['primal_dual_grid_s']:.3f}s, "
