@@ -144,14 +144,18 @@ def _newton(mdp: TabularMDP, demo: np.ndarray, l2: float, gtol: float, max_iter:
         if big > MAX_STEP:  # a trust region: directions of no curvature (unvisited states) move slowly
             step *= MAX_STEP / big
         slope = float(grad @ step)
+        g_max = float(np.max(np.abs(grad)))
+        f_tol = 1e-13 * max(1.0, abs(f))  # L's rounding floor: below it Armijo cannot see a decrease
         t = 1.0
         while True:
             th_new = th + t * step
-            f_new, _, _ = dual(mdp, th_new, demo)
+            f_new, g_new, _ = dual(mdp, th_new, demo)
             f_new += 0.5 * l2 * th_new @ th_new
             n_eval += 1
             if f_new <= f + 1e-4 * t * slope or t < 1e-10:
                 break
+            if f_new <= f + f_tol and float(np.max(np.abs(g_new + l2 * th_new))) < g_max:
+                break  # near the optimum: accept a step that does not raise L and shrinks the gradient
             t *= 0.5
         mu = max(mu * 0.3, 1e-12) if t == 1.0 else min(mu * 10.0, 1.0)
         th = th_new
