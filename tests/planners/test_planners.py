@@ -29,7 +29,7 @@ def base():
 
 
 # ------------------------------------------------------------------------------ constraint
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), S=st.integers(3, 7), A=st.integers(2, 3), H=st.integers(3, 15),
        frac=st.floats(0.0, 1.0), name=st.sampled_from(anti_rewards.NAMES))
 def test_constraint_holds_for_mm_meir_mix(seed, S, A, H, frac, name):
@@ -47,15 +47,19 @@ def test_constraint_holds_for_mm_meir_mix(seed, S, A, H, frac, name):
     assert tv.expected_return >= e_min - 1e-4
     st_ = planners.plan(mdp, "mm", e_min=e_min, ref=ref, anti_reward=anti)
     assert st_.diagnostics["e_search"] >= e_min - 1e-4
+    assert st_.expected_return >= e_min - 1e-4  # the default (stationary, enforced) policy itself
+    authors = planners.plan(mdp, "mm", e_min=e_min, ref=ref, anti_reward=anti, enforce_constraint=False)
+    if authors.expected_return >= e_min:
+        np.testing.assert_array_equal(authors.policy, st_.policy)  # repair only where the authors' fails
     # The stationary result's reported return is its own (independent evaluation).
-    V = solvers.policy_evaluation(mdp, st_.policy, stationary=True)
+    V = solvers.policy_evaluation(mdp, st_.policy, stationary=st_.policy.ndim == 2)
     assert mdp.start @ V[0] == pytest.approx(st_.expected_return, abs=1e-9)
     me = planners.plan(mdp, "meir", e_min=e_min, ref=ref)
     assert me.expected_return >= e_min - 1e-4
     if name.startswith("w1"):
         try:
             mix = planners.plan(mdp, "mm_mix", e_min=max(e_min, lo), ref=ref, anti_reward=name, n_modes=2,
-                                seed=seed, stationary=False, anti_params=CHEAP_W1)
+                                seed=seed, anti_params=CHEAP_W1)
         except (planners.SeedSkipped, ValueError):
             return  # another mode's E- above E_hat or above this E_min
         assert mix.expected_return >= max(e_min, lo) - 1e-4

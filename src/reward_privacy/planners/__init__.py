@@ -68,12 +68,14 @@ def _lp_result(mdp: TabularMDP, anti: _anti.AntiReward, e_min: float, method: st
 
 
 def _mm_points(mdp: TabularMDP, ref: Reference, anti: _anti.AntiReward, e_mins: np.ndarray, *, method: str,
-               stationary: bool, lp_gap: bool, lp_method: str, n_iter: int | None) -> list[PlanResult]:
+               stationary: bool, lp_gap: bool, lp_method: str, n_iter: int | None,
+               enforce_constraint: bool = True) -> list[PlanResult]:
     if method in ("lp", "lp_discounted"):
         out = [_lp_result(mdp, anti, float(e), method, lp_method) for e in e_mins]
     else:
         out = _mm.mm_grid(mdp, anti.reward, e_mins, anti_name=anti.name, method=method, n_iter=n_iter,
-                          scale=abs(ref.e_star - ref.e_hat), stationary=stationary)
+                          scale=abs(ref.e_star - ref.e_hat), stationary=stationary,
+                          enforce_constraint=enforce_constraint, optimal=ref.pi_star)
         if lp_gap and mdp.horizon is not None:
             for res in out:
                 # The LP at E_min (its dual is lambda*), and at the searched policy's own return, where the
@@ -106,6 +108,7 @@ def plan_grid(
     lp_method: str = "highs",
     n_iter: int | None = None,
     anti_params: dict | None = None,
+    enforce_constraint: bool = True,
 ) -> list[PlanResult]:
     """Plan ``planner`` (one of ``PLANNERS``) at every E_min of ``e_mins`` (1-D).
 
@@ -113,7 +116,10 @@ def plan_grid(
     policy), ``lp_discounted`` (stationary LP); beta: MMBE temperature; n_modes: MM^mix modes (W-1
     anti-rewards, default ``w1_linear``); seed: seeds the anti-reward(s); stationary: the authors' final
     ``get_pi`` step for MM (False keeps the soft-VI time-varying policy, whose occupancy is the searched
-    one); lp_gap: also solve the finite LP at each point and report the gap in the diagnostics.
+    one); lp_gap: also solve the finite LP at each point and report the gap in the diagnostics;
+    enforce_constraint: guarantee E >= E_min for the returned stationary MM policy by raising lambda where
+    the authors' stationary step falls short (False = the authors' output, shortfall in
+    ``diagnostics["constraint_slack"]``).
     """
     if planner not in PLANNERS:
         raise ValueError(f"planner: {planner!r} is unknown; expected one of {PLANNERS}")
@@ -122,7 +128,8 @@ def plan_grid(
     e_mins = np.asarray(e_mins, dtype=np.float64).reshape(-1)
     ref = reference(mdp) if ref is None else ref
     params = dict(anti_params or {})
-    kw = dict(method=method, stationary=stationary, lp_gap=lp_gap, lp_method=lp_method, n_iter=n_iter)
+    kw = dict(method=method, stationary=stationary, lp_gap=lp_gap, lp_method=lp_method, n_iter=n_iter,
+              enforce_constraint=enforce_constraint)
     if planner == "meir":
         if anti_reward is not None:
             raise ValueError(f"anti_reward: {anti_reward!r}; MEIR takes no anti-reward")
@@ -137,6 +144,8 @@ def plan_grid(
         anti = _anti_reward(mdp, ref, anti_reward, np.random.default_rng(seed), seed, params)
         for e in e_mins:
             check_e_min(float(e), e_star=ref.e_star, e_low=anti.e_minus, what=f"MM with {anti.name}")
+        if planner == "mmbe":  # Boltzmann over the authors' stationary MM policy (no constraint guarantee)
+            kw["enforce_constraint"] = False
         out = _mm_points(mdp, ref, anti, e_mins, **kw)
         if planner == "mmbe":
             if any(res.policy.ndim != 2 for res in out):

@@ -30,6 +30,7 @@ from ._types import PlanResult
 INVERSE_TEMPERATURE = 250.0
 PD_STEP = 0.5
 PD_N_ITER = 2000
+REPAIR_ITERS = 24
 
 
 def n_iter_for(anti_name: str) -> int:
@@ -94,6 +95,43 @@ def time_varying_result(
     )
 
 
+def stationary_return_batch(mdp: TabularMDP, r_minus: np.ndarray, lams: np.ndarray):
+    """For lambdas (b,): the return of the *stationary* policy made from each soft-VI occupancy (b,),
+    and the time-varying occupancies rho_sa (b, S, A) it was made from."""
+    _, _, rho = evaluate_batch(mdp, r_minus, lams)
+    occ = solvers.occupancy(mdp, solvers.policy_from_occupancy(rho), stationary=True)
+    return np.asarray(solvers.expected_return(occ.state_action, mdp.reward_sa)), rho
+
+
+def enforce_stationary_constraint(
+    mdp: TabularMDP, r_minus: np.ndarray, e_mins: np.ndarray, lams: np.ndarray, *, n_iter: int = REPAIR_ITERS,
+    lam_max: float = LAM_MAX,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Repair the authors' stationary step where it breaks the constraint.
+
+    For each point, bisect lambda on ``[lams, lam_max]`` for the smallest lambda whose stationary policy
+    earns ``>= e_min`` (the stationary return grows with lambda up to ties), keeping the feasible end.
+    Returns ``(lam (b,), rho_tv (b, S, A), feasible (b,) bool)``; ``feasible`` is False where even
+    ``lam_max`` falls short (the caller then keeps the time-varying policy).
+    """
+    e_mins = np.asarray(e_mins, dtype=np.float64)
+    lo = np.asarray(lams, dtype=np.float64).copy()
+    hi = np.full_like(lo, lam_max)
+    E_hi, rho_hi = stationary_return_batch(mdp, r_minus, hi)
+    feasible = E_hi >= e_mins
+    for _ in range(int(n_iter)):
+        idx = np.flatnonzero(feasible & (hi - lo > 1e-9))
+        if idx.size == 0:
+            break
+        mid = (lo[idx] + hi[idx]) / 2.0
+        E_mid, rho_mid = stationary_return_batch(mdp, r_minus, mid)
+        ok = E_mid >= e_mins[idx]
+        hi[idx[ok]] = mid[ok]
+        rho_hi[idx[ok]] = rho_mid[ok]
+        lo[idx[~ok]] = mid[~ok]
+    return hi, rho_hi, feasible
+
+
 def _search_diag(s: SearchResult, method: str) -> dict:
     return {"method": method, "iterations": len(s.lams), "converged": int(s.converged), "stalled": int(s.stalled)}
 
@@ -152,8 +190,16 @@ def primal_dual_grid(
 def mm_grid(
     mdp: TabularMDP, r_minus: np.ndarray, e_mins: np.ndarray, *, anti_name: str, method: str = "bisection",
     n_iter: int | None = None, scale: float = 1.0, planner: str = "mm", stationary: bool = True,
+    enforce_constraint: bool = True, optimal: np.ndarray | None = None,
 ) -> list[PlanResult]:
-    """MM over a grid of E_min by ``bisection`` or ``primal_dual`` (stationary results)."""
+    """MM over a grid of E_min by ``bisection`` or ``primal_dual``.
+
+    ``stationary``: the authors' final ``get_pi`` step. ``enforce_constraint`` (default): where that
+    stationary policy falls below E_min, raise lambda until it does not (:func:`enforce_stationary_constraint`),
+    or keep the time-varying policy, or (where the search saturated below E_min) the reward-optimal
+    time-varying policy ``optimal`` (H, S, A); False reproduces the authors' output exactly (slack in
+    diagnostics).
+    """
     e_mins = np.asarray(e_mins, dtype=np.float64).reshape(-1)
     if method == "bisection":
         res = bisection_grid(mdp, r_minus, e_mins, n_iter=n_iter or n_iter_for(anti_name))
@@ -162,13 +208,52 @@ def mm_grid(
     else:
         raise ValueError(f"method: {method!r} is not a search method; expected 'bisection' or 'primal_dual'")
     if stationary:
-        return [
+        out = [
             stationary_result(mdp, s.value[2], lam=s.lam, e_min=e, anti_name=anti_name, r_minus=r_minus,
                               diag=_search_diag(s, method), planner=planner)
             for s, e in zip(res, e_mins)
         ]
-    return [time_varying_result(mdp, s, e_min=e, anti_name=anti_name, r_minus=r_minus, diag=_search_diag(s, method),
-                                planner=planner) for s, e in zip(res, e_mins)]
+        if not enforce_constraint:
+            return out
+        bad = np.flatnonzero([o.diagnostics["constraint_slack"] < 0 for o in out])
+        if bad.size == 0:
+            return out
+        lam_fix, rho_fix, feasible = enforce_stationary_constraint(
+            mdp, r_minus, e_mins[bad], np.array([res[i].lam for i in bad]))
+        for k, i in enumerate(bad):
+            diag = _search_diag(res[i], method) | {"lam_search": float(res[i].lam),
+                                                   "slack_authors": float(out[i].diagnostics["constraint_slack"])}
+            if feasible[k]:
+                out[i] = stationary_result(mdp, rho_fix[k], lam=float(lam_fix[k]), e_min=float(e_mins[i]),
+                                           anti_name=anti_name, r_minus=r_minus, diag=diag | {"repair": "lambda"},
+                                           planner=planner)
+            else:  # no stationary policy of this family meets E_min: keep the searched time-varying one
+                out[i] = time_varying_result(mdp, res[i], e_min=float(e_mins[i]), anti_name=anti_name,
+                                             r_minus=r_minus, diag=diag | {"repair": "time_varying"},
+                                             planner=planner)
+                if optimal is not None and out[i].diagnostics["constraint_slack"] < -TOL:
+                    out[i] = _optimal_result(mdp, optimal, out[i], diag | {"repair": "optimal"})
+        return out
+    out = [time_varying_result(mdp, s, e_min=e, anti_name=anti_name, r_minus=r_minus, diag=_search_diag(s, method),
+                               planner=planner) for s, e in zip(res, e_mins)]
+    if enforce_constraint and optimal is not None:
+        out = [_optimal_result(mdp, optimal, o, o.diagnostics | {"repair": "optimal"})
+               if o.diagnostics["constraint_slack"] < -TOL else o for o in out]
+    return out
+
+
+def _optimal_result(mdp: TabularMDP, optimal: np.ndarray, res: PlanResult, diag: dict) -> PlanResult:
+    """The lambda -> infinity end of Eq. (mm_dual): the reward-optimal policy ``optimal`` (H, S, A), used
+    where the search saturates at lam_max below E_min (e.g. E_min = E*)."""
+    occ = solvers.occupancy(mdp, optimal, stationary=False)
+    E = float(solvers.expected_return(occ.state_action, mdp.reward_sa))
+    d = dict(diag)
+    d["constraint_slack"] = E - res.e_min
+    return PlanResult(
+        planner=res.planner, policy=optimal, state_occupancy=occ.state, state_action_occupancy=occ.state_action,
+        expected_return=E, lam=float("inf"), e_min=res.e_min, anti_reward=res.anti_reward,
+        entropy=float(solvers.causal_entropy(occ.state_action)), diagnostics=d,
+    )
 
 
 def mm(mdp: TabularMDP, r_minus: np.ndarray, e_min: float, *, anti_name: str, n_iter: int | None = None) -> PlanResult:
