@@ -37,18 +37,18 @@ algorithms:
   mmbe_tau_kl_b001: {planner: mmbe, anti_reward: tau_kl, beta: 0.01}
   mmbe_tau_kl_b005: {planner: mmbe, anti_reward: tau_kl, beta: 0.05}
   mmbe_tau_kl_b01: {planner: mmbe, anti_reward: tau_kl, beta: 0.1}
-  mm_mix_w1_n2: {planner: mm_mix, anti_reward: w1_linear, n_modes: 2}
-  mm_mix_w1_n3: {planner: mm_mix, anti_reward: w1_linear, n_modes: 3}
-  mm_mix_w1_n4: {planner: mm_mix, anti_reward: w1_linear, n_modes: 4}
-  mm_mix_w1_n5: {planner: mm_mix, anti_reward: w1_linear, n_modes: 5}
+  mm_mix_w1_n2: {planner: mm_mix, anti_reward: w1_linear, n_modes: 2, anti_reward_params: {n_outer: 51, n_inner: 150, lr: 0.1, norm: 10.0, max_retries: 10}}
+  mm_mix_w1_n3: {planner: mm_mix, anti_reward: w1_linear, n_modes: 3, anti_reward_params: {n_outer: 51, n_inner: 150, lr: 0.1, norm: 10.0, max_retries: 10}}
+  mm_mix_w1_n4: {planner: mm_mix, anti_reward: w1_linear, n_modes: 4, anti_reward_params: {n_outer: 51, n_inner: 150, lr: 0.1, norm: 10.0, max_retries: 10}}
+  mm_mix_w1_n5: {planner: mm_mix, anti_reward: w1_linear, n_modes: 5, anti_reward_params: {n_outer: 51, n_inner: 150, lr: 0.1, norm: 10.0, max_retries: 10}}
 
 # Observers. Keys are the wildcards {observer}. n_demos: trajectories sampled from the private policy
 # (null: the observer is given the true state occupancy). params go to observers.observe(**params).
 observers:
   mce_paper: {n_demos: null, params: {lr: 0.01, max_iter: 1000, linf_eps: 0.001, grad_l2_eps: 0.0001, hidden: 256, features: rbf50}}
   mce_exact: {n_demos: null, params: {gtol: 1.0e-9, max_iter: 20000, l2: 0.0}}
-  irl_max: {n_demos: null, params: {}}
-  irl_random: {n_demos: null, params: {}}
+  irl_max: {n_demos: null, params: {irl: mce_paper, percentile: 70.0, renormalise: true, lr: 0.01, max_iter: 1000, linf_eps: 0.001, grad_l2_eps: 0.0001, hidden: 256, features: rbf50}}
+  irl_random: {n_demos: null, params: {irl: mce_paper, percentile: 70.0, renormalise: true, lr: 0.01, max_iter: 1000, linf_eps: 0.001, grad_l2_eps: 0.0001, hidden: 256, features: rbf50}}
   iq_learn: {n_demos: 10, params: {alpha: 0.05, lr: 0.0001, batch_size: 64, n_updates: 4688, model: mlp, features: rbf50}}
 
 # Experiments: which (env, seeds) x algorithms x observers are run. Seeds per seeds.txt of the code.

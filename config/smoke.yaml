@@ -10,9 +10,6 @@ envs:
   frozen_lake_5x5:
     make: frozen_lake_5x5
     params: {}
-  four_rooms_9x9:
-    make: four_rooms_9x9
-    params: {}
 grid:
   fractions: [0.0, 0.5, 1.0]
   min_fraction: 0.1
@@ -60,10 +57,26 @@ algorithms:
   mmbe_tau_kl_b001: {planner: mmbe, anti_reward: tau_kl, beta: 0.01}
   mmbe_tau_kl_b005: {planner: mmbe, anti_reward: tau_kl, beta: 0.05}
   mmbe_tau_kl_b01: {planner: mmbe, anti_reward: tau_kl, beta: 0.1}
-  mm_mix_w1_n2: {planner: mm_mix, anti_reward: w1_linear, n_modes: 2}
-  mm_mix_w1_n3: {planner: mm_mix, anti_reward: w1_linear, n_modes: 3}
-  mm_mix_w1_n4: {planner: mm_mix, anti_reward: w1_linear, n_modes: 4}
-  mm_mix_w1_n5: {planner: mm_mix, anti_reward: w1_linear, n_modes: 5}
+  mm_mix_w1_n2:
+    planner: mm_mix
+    anti_reward: w1_linear
+    n_modes: 2
+    anti_reward_params: {n_outer: 3, n_inner: 10, lr: 0.1, norm: 10.0, max_retries: 2}
+  mm_mix_w1_n3:
+    planner: mm_mix
+    anti_reward: w1_linear
+    n_modes: 3
+    anti_reward_params: {n_outer: 3, n_inner: 10, lr: 0.1, norm: 10.0, max_retries: 2}
+  mm_mix_w1_n4:
+    planner: mm_mix
+    anti_reward: w1_linear
+    n_modes: 4
+    anti_reward_params: {n_outer: 3, n_inner: 10, lr: 0.1, norm: 10.0, max_retries: 2}
+  mm_mix_w1_n5:
+    planner: mm_mix
+    anti_reward: w1_linear
+    n_modes: 5
+    anti_reward_params: {n_outer: 3, n_inner: 10, lr: 0.1, norm: 10.0, max_retries: 2}
 observers:
   mce_paper:
     n_demos: null
@@ -73,10 +86,12 @@ observers:
     params: {gtol: 1.0e-09, max_iter: 300, l2: 0.0}
   irl_max:
     n_demos: null
-    params: {}
+    params: {irl: mce_paper, percentile: 70.0, renormalise: true, lr: 0.01, max_iter: 60, linf_eps: 0.001, grad_l2_eps: 0.0001,
+      hidden: 256, features: rbf50}
   irl_random:
     n_demos: null
-    params: {}
+    params: {irl: mce_paper, percentile: 70.0, renormalise: true, lr: 0.01, max_iter: 60, linf_eps: 0.001, grad_l2_eps: 0.0001,
+      hidden: 256, features: rbf50}
   iq_learn:
     n_demos: 10
     params: {alpha: 0.05, lr: 0.0001, batch_size: 64, n_updates: 30, model: mlp, features: rbf50}
@@ -121,19 +136,19 @@ experiments:
     envs:
       frozen_lake_5x5: *id001
     algorithms: [meir, mm_tau_kl]
-    observers: [mce_paper, mce_exact, iq_learn, irl_max]
+    observers: [mce_paper, mce_exact, irl_max]
 dqfn:
-  envs: {frozen_lake: frozen_lake_5x5, four_rooms: four_rooms_9x9}
+  envs: {frozen_lake: frozen_lake_5x5}
   seeds: [0]
   sigmas: [0.5]
-  fig2_env: four_rooms
+  fig2_env: frozen_lake
   fig2_sigmas: [0.0, 0.5]
   params: {total_timesteps: 1500, learning_starts: 500, target_update_interval: 250, learning_rate: 0.0001, batch_size: 32,
     train_freq: 4, exploration_fraction: 0.1, exploration_final_eps: 0.05, gamma: 0.99}
   compare: {mm_tau: mm_tau_kl, mm_rho: w1_nn_sa, meir: meir}
   observer: mce_paper
 figures:
-  fig3: {env: four_rooms, seed: 0, sigma: 0.5}
+  fig3: {env: frozen_lake, seed: 0, sigma: 0.5}
   modes: {env: frozen_lake_5x5, seed: 0, fraction: 0.5, algorithm: mm_mix_w1_n2}
 tables:
   table3_vs_meir:

@@ -10,7 +10,7 @@ import yaml
 
 from reward_privacy.io_utils import read_json
 
-from workflow_helpers import REPO, snakemake
+from workflow_helpers import DETERMINISM_TARGETS, REPO, snakemake
 
 PROFILES = ["paper", "quick", "smoke"]
 TABLES = ["table1_vs_dqfn", "table2_closed_forms", "table3_vs_meir", "table4_anti_rewards"]
@@ -114,9 +114,10 @@ def test_smoke_claims_agree_with_tables(smoke_dir) -> None:
 
 
 def test_smoke_is_deterministic(smoke_dir, smoke_dir_again) -> None:
-    """Two independent smoke runs give byte-identical tables (and aggregated CSVs)."""
-    paths = sorted(p.relative_to(smoke_dir) for p in (smoke_dir / "paper_tables").glob("*.csv"))
-    paths += sorted(p.relative_to(smoke_dir) for p in (smoke_dir / "results" / "aggregate").glob("*.csv"))
-    assert len(paths) >= 10
-    diff = [str(p) for p in paths if (smoke_dir / p).read_bytes() != (smoke_dir_again / p).read_bytes()]
+    """Two independent smoke runs give byte-identical tables, aggregated CSVs and per-run JSON files."""
+    again = sorted(p.relative_to(smoke_dir_again) for p in smoke_dir_again.rglob("*")
+                   if p.suffix in (".csv", ".json") and p.parts[len(smoke_dir_again.parts)] in ("paper_tables", "results"))
+    assert len(again) >= 20
+    assert {str(p) for p in again} >= {f"paper_tables/{t.split('/')[-1]}" for t in DETERMINISM_TARGETS}
+    diff = [str(p) for p in again if (smoke_dir / p).read_bytes() != (smoke_dir_again / p).read_bytes()]
     assert not diff, diff

@@ -16,8 +16,15 @@ def snakemake(*args: str, cwd: Path = REPO, timeout: int = 600) -> subprocess.Co
     return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
 
 
-def smoke_run(directory: Path) -> subprocess.CompletedProcess:
-    return snakemake("--cores", "2", "--configfile", str(REPO / "config" / "smoke.yaml"),
+def smoke_run(directory: Path, *targets: str) -> subprocess.CompletedProcess:
+    """The smoke profile into ``directory`` (all targets, or only ``targets``)."""
+    return snakemake(*targets, "--cores", "2", "--configfile", str(REPO / "config" / "smoke.yaml"),
                      "--directory", str(directory), "--quiet", "rules")
+
+
+# The second (determinism) run rebuilds the tables of Tables 2-4 from scratch: MDPs, private policies,
+# observers, aggregation and table rules (the DQFN / figure / report branches run once, in the first run).
+DETERMINISM_TARGETS = ("paper_tables/table2_closed_forms.csv", "paper_tables/table3_vs_meir.csv",
+                       "paper_tables/table4_anti_rewards.csv")
 
 

@@ -127,7 +127,8 @@ def modes_params(wildcards):
     m = config["figures"]["modes"]
     a = config["algorithms"][m["algorithm"]]
     return {"fraction": m["fraction"], "anti_reward": a.get("anti_reward", "w1_linear"),
-            "n_modes": a.get("n_modes", 5), "method": config["planning"]["method"]}
+            "n_modes": a.get("n_modes", 5), "method": config["planning"]["method"],
+            "anti_params": dict(a.get("anti_reward_params", {}))}
 
 
 def fig3_params(wildcards):

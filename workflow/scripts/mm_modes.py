@@ -17,7 +17,8 @@ def main(sm) -> None:
     ref = load_dataclass(sm.input.ref, planners.Reference)
     e_min = float(planners.constraint_grid(ref, [cfg["fraction"]])[0])
     res = planners.plan_grid(mdp, "mm_mix", [e_min], ref=ref, anti_reward=cfg["anti_reward"],
-                             n_modes=int(cfg["n_modes"]), seed=seed, method=cfg["method"])[0]
+                             n_modes=int(cfg["n_modes"]), seed=seed, method=cfg["method"],
+                             anti_params=cfg["anti_params"])[0]
     modes = np.stack([np.asarray(m.state_occupancy) for m in res.modes])
     save_npz(sm.output[0], modes=modes, mixture=np.asarray(res.state_occupancy),
              grid_shape=np.asarray(mdp.grid_shape), e_min=np.asarray(e_min),

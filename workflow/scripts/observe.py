@@ -33,6 +33,18 @@ def recover(sm, cfg, mdp, pol, seed):
         from reward_privacy.observers import mce_paper
 
         return list(mce_paper.fit_batch(mdp, occ, [seed] * B, **cfg["params"]))
+    if name in ("irl_max", "irl_random") and trajs is None and cfg["params"].get("irl", "mce_paper") == "mce_paper":
+        # deception_aware.observe point by point, with the MCE-IRL fits batched over the points
+        from reward_privacy.observers import deception_aware, mce_paper
+
+        p = dict(cfg["params"])
+        p.pop("irl", None)
+        filt = {k: p.pop(k) for k in ("percentile", "renormalise") if k in p}
+        strategy = name[len("irl_"):]
+        demos = [deception_aware.filter_occupancy(
+            mdp, deception_aware.demo_occupancy(mdp, occ[i], None, terms="H+1"), strategy,
+            np.random.default_rng(seed), **filt)[0] for i in range(B)]
+        return list(mce_paper.fit_batch(mdp, np.stack(demos), [seed] * B, **p))
     if name == "iq_learn" and trajs is not None:
         from reward_privacy.observers import iq_learn
 
