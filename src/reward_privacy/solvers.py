@@ -16,9 +16,12 @@ Conventions (``original_code.md`` section 0.2, 0.3):
 from __future__ import annotations
 
 import dataclasses
+import weakref
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.special import logsumexp
+from threadpoolctl import threadpool_limits
 
 from .mdp import TabularMDP
 
@@ -111,6 +114,45 @@ def _P_flat(mdp: TabularMDP) -> np.ndarray:
     return mdp.P.reshape(mdp.n_states * mdp.n_actions, mdp.n_states)
 
 
+SPARSE_DENSITY = 0.25  # P with fewer non-zeros than this fraction is applied as a CSR matrix
+_OPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+@dataclasses.dataclass(frozen=True)
+class _TransitionOps:
+    """``backup(V[..., s2]) -> (P V)[..., s*A + a]`` and ``push(X[..., s*A + a]) -> (X P)[..., s2]``,
+    dense or CSR (grids: 3-4 non-zeros per row), for any leading batch dims."""
+
+    P_flat: np.ndarray | sp.csr_matrix  # (S*A, S)
+    PT: np.ndarray | sp.csr_matrix  # (S, S*A)
+    sparse: bool
+
+    def backup(self, V: np.ndarray) -> np.ndarray:
+        if not self.sparse:
+            return V @ self.PT
+        flat = V.reshape(-1, V.shape[-1])
+        return np.asarray(self.P_flat @ flat.T).T.reshape(*V.shape[:-1], -1)
+
+    def push(self, X: np.ndarray) -> np.ndarray:
+        if not self.sparse:
+            return X @ self.P_flat
+        flat = X.reshape(-1, X.shape[-1])
+        return np.asarray(self.PT @ flat.T).T.reshape(*X.shape[:-1], -1)
+
+
+def transition_ops(mdp: TabularMDP) -> _TransitionOps:
+    """The (cached) transition operators of ``mdp``."""
+    ops = _OPS.get(mdp)
+    if ops is None:
+        Pf = _P_flat(mdp)
+        if np.count_nonzero(Pf) < SPARSE_DENSITY * Pf.size:
+            ops = _TransitionOps(sp.csr_matrix(Pf), sp.csr_matrix(Pf.T), True)
+        else:
+            ops = _TransitionOps(Pf, np.ascontiguousarray(Pf.T), False)
+        _OPS[mdp] = ops
+    return ops
+
+
 def total_mass(gamma: float, horizon: int | None) -> float:
     """``sum_{t<H} gamma^t`` (1/(1-gamma) for infinite H): the total mass of an occupancy."""
     if horizon is None:
@@ -140,22 +182,23 @@ def soft_vi(
     S, A = mdp.n_states, mdp.n_actions
     r = float(inverse_temperature) * as_reward_sa(mdp, reward)  # (..., S, A)
     batch = r.shape[:-2]
-    PT = np.ascontiguousarray(_P_flat(mdp).T)  # (S, S*A): V @ PT = sum_s2 P[s, a, s2] V[s2]
+    ops = transition_ops(mdp)  # ops.backup(V)[..., s*A + a] = sum_s2 P[s, a, s2] V[..., s2]
     pi = np.empty((*batch, H, S, A))
     V = np.empty((*batch, H, S))
     Q_all = np.empty((*batch, H, S, A)) if return_q else None
     v_next = None
-    for t in range(H - 1, -1, -1):
-        q = r if v_next is None else r + mdp.gamma * (v_next @ PT).reshape(*batch, S, A)
-        m = q.max(axis=-1, keepdims=True)
-        z = np.exp(q - m)
-        zs = z.sum(axis=-1, keepdims=True)
-        v = m[..., 0] + np.log(zs[..., 0])
-        pi[..., t, :, :] = z / zs
-        V[..., t, :] = v
-        if Q_all is not None:
-            Q_all[..., t, :, :] = q
-        v_next = v
+    with threadpool_limits(1):  # small products: threads only contend
+        for t in range(H - 1, -1, -1):
+            q = r if v_next is None else r + mdp.gamma * ops.backup(v_next).reshape(*batch, S, A)
+            m = q.max(axis=-1, keepdims=True)
+            z = np.exp(q - m)
+            zs = z.sum(axis=-1, keepdims=True)
+            v = m[..., 0] + np.log(zs[..., 0])
+            pi[..., t, :, :] = z / zs
+            V[..., t, :] = v
+            if Q_all is not None:
+                Q_all[..., t, :, :] = q
+            v_next = v
     return SoftVI(policy=pi, V=V, Q=Q_all)
 
 
@@ -168,13 +211,13 @@ def hard_vi(mdp: TabularMDP, reward: np.ndarray | None = None) -> SoftVI:
     S, A = mdp.n_states, mdp.n_actions
     r = as_reward_sa(mdp, reward)
     batch = r.shape[:-2]
-    PT = np.ascontiguousarray(_P_flat(mdp).T)
+    ops = transition_ops(mdp)
     pi = np.zeros((*batch, H, S, A))
     V = np.empty((*batch, H, S))
     Q_all = np.empty((*batch, H, S, A))
     v_next = None
     for t in range(H - 1, -1, -1):
-        q = r if v_next is None else r + mdp.gamma * (v_next @ PT).reshape(*batch, S, A)
+        q = r if v_next is None else r + mdp.gamma * ops.backup(v_next).reshape(*batch, S, A)
         a = q.argmax(axis=-1)
         np.put_along_axis(pi[..., t, :, :], a[..., None], 1.0, axis=-1)
         V[..., t, :] = np.take_along_axis(q, a[..., None], axis=-1)[..., 0]
@@ -204,15 +247,16 @@ def occupancy(
         raise ValueError(f"policy: shape {pi.shape} is not allowed; expected (..., [H,] {S}, {A})")
     batch = pi.shape[:-2] if stationary else pi.shape[:-3]
     d = np.broadcast_to(mdp.start if start is None else np.asarray(start, float), (*batch, S)).copy()
-    Pf = _P_flat(mdp)
+    ops = transition_ops(mdp)  # ops.push(X)[..., s2] = sum_{s,a} X[..., s*A + a] P[s, a, s2]
     rho_sa = np.zeros((*batch, S, A))
     g = 1.0
-    for t in range(H):
-        sa = d[..., :, None] * _policy_at(pi, t, stationary)
-        rho_sa += g * sa
-        if t + 1 < H:
-            d = sa.reshape(*batch, S * A) @ Pf
-        g *= mdp.gamma
+    with threadpool_limits(1):
+        for t in range(H):
+            sa = d[..., :, None] * _policy_at(pi, t, stationary)
+            rho_sa += g * sa
+            if t + 1 < H:
+                d = ops.push(sa.reshape(*batch, S * A))
+            g *= mdp.gamma
     return Occupancy(state=rho_sa.sum(axis=-1), state_action=rho_sa)
 
 
@@ -238,11 +282,11 @@ def policy_evaluation(
         stationary = not (pi.ndim >= 3 and pi.shape[-3] == H and pi.shape[-2:] == (S, A))
     r = as_reward_sa(mdp, reward)
     batch = np.broadcast_shapes(pi.shape[:-2] if stationary else pi.shape[:-3], r.shape[:-2])
-    PT = np.ascontiguousarray(_P_flat(mdp).T)
+    ops = transition_ops(mdp)
     V = np.empty((*batch, H, S))
     v_next = None
     for t in range(H - 1, -1, -1):
-        q = r if v_next is None else r + mdp.gamma * (v_next @ PT).reshape(*batch, S, A)
+        q = r if v_next is None else r + mdp.gamma * ops.backup(v_next).reshape(*batch, S, A)
         V[..., t, :] = (_policy_at(pi, t, stationary) * q).sum(axis=-1)
         v_next = V[..., t, :]
     return V
