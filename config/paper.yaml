@@ -20,6 +20,9 @@ grid:
 # grid_baseline: e_hat (the paper's grid) or e_minus (IRL^max / IRL^random runs: E_hat := E-).
 planning:
   method: bisection
+  # The authors' output: the stationary policy made from the searched occupancy, even where it falls
+  # short of E_min (shortfall recorded as constraint_slack). The library default (true) repairs it.
+  params: {enforce_constraint: false}
 algorithms:
   meir: {planner: meir}
   mm_tau_kl: {planner: mm, anti_reward: tau_kl}
