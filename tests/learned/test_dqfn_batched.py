@@ -142,6 +142,22 @@ def test_gradient_clipping_per_run_matches_sb3() -> None:
         torch.testing.assert_close(q.theta[b], db.BatchedQNet.flatten_modules(lins), atol=1e-6, rtol=0)
 
 
+def test_batched_adam_is_torch_adam_per_row() -> None:
+    g = torch.Generator().manual_seed(0)
+    theta = torch.randn(3, 40, generator=g)
+    ref = [theta[b].clone().requires_grad_(True) for b in range(3)]
+    opts = [torch.optim.Adam([p], lr=1e-3) for p in ref]  # SB3's optimizer: torch Adam, defaults
+    adam = db.BatchedAdam(theta, 1e-3)
+    for _ in range(5):
+        grad = torch.randn(3, 40, generator=g) * torch.tensor([[1.0], [1e-6], [1e3]])
+        adam.step(grad)
+        for b in range(3):
+            ref[b].grad = grad[b].clone()
+            opts[b].step()
+    for b in range(3):
+        assert torch.equal(theta[b], ref[b].detach())  # bitwise
+
+
 def test_schedule_matches_sb3_learn() -> None:
     """Exploration rate per step, the steps after which SB3 trains and copies the target, the step count."""
     mdp = envs.make("frozen_lake", 0, size=5)
@@ -211,6 +227,29 @@ def test_sigma0_learns_frozen_lake_5x5() -> None:
         assert r.policy.shape == (25, 4) and np.all(r.policy.sum(1) == 1.0)
         assert r.curve.shape == (10, 2) and r.curve[-1, 0] == SHORT["total_timesteps"]
         assert r.state_occupancy.sum() == pytest.approx(solvers.total_mass(mdp.gamma, mdp.horizon))
+
+
+def test_cli_dqfn_batch_writes_one_file_per_run(tmp_path, capsys) -> None:
+    from reward_privacy.cli import main
+    from reward_privacy.mdp import load_npz
+
+    mdp = envs.make("frozen_lake", 0, size=5)
+    mdp.save(tmp_path / "m.npz")
+    out = str(tmp_path / "d_s{sigma}_seed{seed}.npz")
+    argv = ["baseline", "dqfn-batch", "--mdp", str(tmp_path / "m.npz"), "--sigmas", "0", "0.5", "--seeds", "1", "2",
+            "--timesteps", "800", "--learning-starts", "200", "--target-update", "100", "--out", out]
+    assert main(argv) == 0
+    (ref,) = db.train_batch(mdp, sigmas=[0.5], seeds=[2], total_timesteps=800, learning_starts=200,
+                            target_update_interval=100)
+    d = load_npz(tmp_path / "d_s0.5_seed2.npz", required=("policy", "expected_return", "curve", "sigma", "seed"))
+    assert d["policy"].tobytes() == ref.policy.tobytes() and float(d["expected_return"]) == ref.expected_return
+    assert float(d["sigma"]) == 0.5 and int(d["seed"]) == 2
+    first = (tmp_path / "d_s0_seed1.npz").read_bytes()
+    assert main(argv) == 0 and (tmp_path / "d_s0_seed1.npz").read_bytes() == first
+    assert len(list(tmp_path.glob("d_*.npz"))) == 4
+    assert main(argv[:-1] + [str(tmp_path / "d.npz")]) == 2 and "{sigma}" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="repeats"):
+        db.train_grid(mdp, sigmas=[0.5, 0.5], seeds=[1], total_timesteps=10)
 
 
 @pytest.mark.parametrize(

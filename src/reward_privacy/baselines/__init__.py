@@ -7,4 +7,4 @@ lazily so that ``import reward_privacy.baselines`` does not load torch / stable-
 
 from __future__ import annotations
 
-__all__ = ["dqfn", "gp_noise"]
+__all__ = ["dqfn", "dqfn_batched", "gp_noise"]

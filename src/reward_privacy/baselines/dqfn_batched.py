@@ -213,6 +213,7 @@ class BatchedAdam:
         self.theta, self.lr, self.betas, self.eps = theta, float(lr), betas, float(eps)
         self.m = torch.zeros_like(theta)
         self.v = torch.zeros_like(theta)
+        self._denom = torch.empty_like(theta)
         self.step_count = 0
 
     def step(self, grad: torch.Tensor) -> None:
@@ -224,7 +225,7 @@ class BatchedAdam:
         bias_correction1 = 1 - b1**step
         bias_correction2 = 1 - b2**step
         step_size = self.lr / bias_correction1
-        denom = (self.v.sqrt() / bias_correction2**0.5).add_(self.eps)
+        denom = torch.sqrt(self.v, out=self._denom).div_(bias_correction2**0.5).add_(self.eps)
         self.theta.addcdiv_(self.m, denom, value=-step_size)
 
 
@@ -545,5 +546,7 @@ def train_grid(
 ) -> dict[tuple[float, int], DQFNResult]:
     """Every (sigma, seed) of the product grid in one batch: ``{(sigma, seed): DQFNResult}``."""
     pairs = [(float(sg), int(sd)) for sg in sigmas for sd in seeds]
+    if len(set(pairs)) != len(pairs):
+        raise ValueError(f"sigmas / seeds: {list(sigmas)!r} x {list(seeds)!r} repeats a (sigma, seed) pair; expected distinct values")
     res = train_batch(mdp, sigmas=[p[0] for p in pairs], seeds=[p[1] for p in pairs], **kwargs)
     return dict(zip(pairs, res))
