@@ -95,9 +95,16 @@ def observe_params(wildcards):
             "grid_baseline": config["algorithms"][wildcards.algo].get("grid_baseline", "e_hat")}
 
 
+def dqfn_sigmas():
+    """Every noise level DQFN is trained at (Table 1's and Figure 2's): one batched job per (env, seed)."""
+    d = config["dqfn"]
+    return sorted({sigma_str(s) for s in [*d["sigmas"], *d["fig2_sigmas"]]}, key=float)
+
+
 def dqfn_params(wildcards):
     d = config["dqfn"]
-    return {"params": dict(d["params"]), "sigma": float(wildcards.sigma), "env_instance": d["envs"][wildcards.denv]}
+    return {"params": dict(d["params"]), "sigmas": [float(s) for s in dqfn_sigmas()],
+            "env_instance": d["envs"][wildcards.denv]}
 
 
 def dqfn_compare_params(wildcards):

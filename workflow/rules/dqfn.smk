@@ -1,15 +1,16 @@
 rule dqfn_train:
-    """DQN with functional noise at one noise level sigma: greedy policy and its exact occupancy."""
+    """DQN with functional noise at every noise level, trained in lockstep (dqfn_batched.train_batch):
+    greedy policies and their exact occupancies."""
     input:
         unpack(dqfn_mdp),
         lib=LIB_DQFN,
     output:
-        npz="results/dqfn/{denv}/sigma_{sigma}/seed_{seed}.npz",
-        meta="results/dqfn/{denv}/sigma_{sigma}/seed_{seed}.json",
+        npz=expand("results/dqfn/{{denv}}/sigma_{sigma}/seed_{{seed}}.npz", sigma=dqfn_sigmas()),
+        meta=expand("results/dqfn/{{denv}}/sigma_{sigma}/seed_{{seed}}.json", sigma=dqfn_sigmas()),
     log:
-        "logs/dqfn_train/{denv}/sigma_{sigma}/seed_{seed}.log",
+        "logs/dqfn_train/{denv}/seed_{seed}.log",
     benchmark:
-        "results/benchmarks/dqfn_train/{denv}/sigma_{sigma}/seed_{seed}.tsv"
+        "results/benchmarks/dqfn_train/{denv}/seed_{seed}.tsv"
     params:
         cfg=dqfn_params,
     script:
