@@ -4,13 +4,15 @@ The algorithm is exactly :func:`reward_privacy.baselines.dqfn.train` (stable-bas
 the functional noise of :mod:`~reward_privacy.baselines.gp_noise` in every TD update), re-implemented
 on stacked tensors so that the B = ``len(seeds)`` runs of a sigma x seed grid share one Python loop:
 
-- Q-networks: B MLPs ``[F, 64, 64, A]`` with ReLU, the parameters of run b in row b of one flat leaf
+- Q-networks: B MLPs ``[F, 64, 64, A]`` with ReLU, the parameters of run b in row b of one flat tensor
   ``theta[b, p]`` (B, P) (:class:`BatchedQNet`; ``torch.baddbmm`` per layer). Initialised as SB3 does
   (``nn.Linear``'s default init after ``torch.manual_seed(seed)``: the same initial weights as
-  ``dqfn.train`` with that seed). Adam (torch's, SB3's defaults: betas (0.9, 0.999), eps 1e-8) on
-  ``theta``: Adam is elementwise, so row b is run b's own Adam state. The loss is the sum over runs of
-  each run's mean Huber loss, so the gradient of row b is run b's gradient; the global-norm clipping
-  (max 10) is done per row.
+  ``dqfn.train`` with that seed). The observations are the S feature rows, so the online network is
+  evaluated on all S states after each update (``q_all``: the greedy table and, gathered, the next
+  minibatch's Q), the target network's ``q_all`` is kept from the last hard copy, and the gradient of
+  each run's mean Huber loss is back-propagated by hand. Per-run global-norm clipping (max 10), then
+  :class:`BatchedAdam` (torch's single-tensor Adam formulas, SB3's defaults betas (0.9, 0.999),
+  eps 1e-8): elementwise, so row b is run b's own Adam state.
 - Environments: B copies of :class:`reward_privacy.gym.TabularEnv` simulated with numpy (rbf50 rows as
   observations, fixed-length episodes of ``train_horizon`` steps that SB3 bootstraps through: stored
   ``dones`` are 0, the stored next observation is the true ``s_{t+1}``, then the env resets to
@@ -30,8 +32,12 @@ epsilon, random actions), ``[seed, 3]`` (replay indices), pre-drawn in fixed blo
 init seed. So a run's result depends only on (mdp, sigma, seed, hyper-parameters), not on the other runs
 in its batch (tested), and is reproducible to the byte. It is not the same random stream as SB3 (which
 draws from the global numpy state), so a batched run and ``dqfn.train`` with the same seed are two
-samples of the same algorithm, not the same sample. Greedy actions are read from a table
-``argmax_a Q(X[s], a)`` recomputed after every gradient step (the same values SB3 computes per step).
+samples of the same algorithm, not the same sample. Greedy actions are read from the table
+``argmax_a Q(X[s], a)`` recomputed after every gradient step (the values SB3 computes per step, up to
+float rounding of the batched matrix products; tests: parameters within 1e-6 of SB3's ``train``).
+
+Speed (``benchmarks/results/learned.json``): 20 full runs (2e5 steps) in 130-160 s on one shared core,
+against 133-174 s for one SB3 run.
 """
 
 from __future__ import annotations
@@ -547,6 +553,8 @@ def train_grid(
     """Every (sigma, seed) of the product grid in one batch: ``{(sigma, seed): DQFNResult}``."""
     pairs = [(float(sg), int(sd)) for sg in sigmas for sd in seeds]
     if len(set(pairs)) != len(pairs):
-        raise ValueError(f"sigmas / seeds: {list(sigmas)!r} x {list(seeds)!r} repeats a (sigma, seed) pair; expected distinct values")
+        raise ValueError(
+            f"sigmas / seeds: {list(sigmas)!r} x {list(seeds)!r} repeats a (sigma, seed) pair; expected distinct values"
+        )
     res = train_batch(mdp, sigmas=[p[0] for p in pairs], seeds=[p[1] for p in pairs], **kwargs)
     return dict(zip(pairs, res))
