@@ -9,6 +9,19 @@ from snakemake.utils import validate
 
 validate(config, schema="../schemas/config.schema.yaml")
 
+
+def _check_env_names():
+    """Each envs.<key>.make must name a registered environment (the schema cannot list them)."""
+    from reward_privacy import envs as _envs
+
+    known = _envs.names()
+    for key, spec in config["envs"].items():
+        if spec["make"] not in known:
+            raise ValueError(f"config envs.{key}.make: {spec['make']!r} is unknown; expected one of {known}")
+
+
+_check_env_names()
+
 REPO = Path(workflow.basedir)
 PYTHON = sys.executable  # the locked environment's interpreter (jupytext, nbconvert)
 SRC = REPO / "src" / "reward_privacy"

@@ -29,6 +29,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.fraction is not None and not 0.0 <= args.fraction <= 1.0:
+        raise ValueError(f"--fraction: {args.fraction!r} is outside [0, 1] (E_min = E_hat + (E* - E_hat) r)")
     mdp = TabularMDP.load(args.mdp)
     ref = planners.reference(mdp)
     e_min = args.e_min if args.e_min is not None else float(planners.constraint_grid(ref, [args.fraction])[0])
