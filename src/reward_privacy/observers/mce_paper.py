@@ -121,6 +121,9 @@ def _backward(
 
 
 # ----------------------------------------------------------- soft VI, occupancy
+SPARSE_DENSITY = 0.25  # P with fewer non-zeros than this fraction is applied as CSR
+
+
 def torch_soft_occupancy(
     P: torch.Tensor, start: torch.Tensor, r: torch.Tensor, gamma: float, horizon: int, *, terms: int | None = None
 ) -> torch.Tensor:
@@ -135,7 +138,11 @@ def torch_soft_occupancy(
     B, H = r.shape[0], int(horizon)
     terms = H + 1 if terms is None else int(terms)
     Pf = P.reshape(S * A, S)  # Pf[s*A + a, s2] = P[s, a, s2]
-    PT = Pf.T.contiguous()  # V @ PT -> sum_s2 P[s, a, s2] V[s2] at flat index s*A + a
+    sparse = int(torch.count_nonzero(Pf)) < SPARSE_DENSITY * Pf.numel()  # grids: 3-4 successors per (s, a)
+    if sparse:  # CSR products (about 3x faster than dense at Four Rooms' size)
+        Pf_csr, PT_csr = Pf.to_sparse_csr(), Pf.T.contiguous().to_sparse_csr()
+    else:
+        PT = Pf.T.contiguous()  # V @ PT -> sum_s2 P[s, a, s2] V[s2] at flat index s*A + a
     rA = r[:, :, None].expand(B, S, A).reshape(B, S * A)  # r(s) at flat index s*A + a
     Q = torch.empty((H, B, S * A), dtype=r.dtype)
     V = torch.empty((H, B, S), dtype=r.dtype)
@@ -143,7 +150,10 @@ def torch_soft_occupancy(
     Qt[H - 1].copy_(rA)
     torch.logsumexp(Qt[H - 1].view(B, S, A), dim=-1, out=Vt[H - 1])
     for t in range(H - 2, -1, -1):
-        torch.addmm(rA, Vt[t + 1], PT, alpha=gamma, out=Qt[t])  # Q[t] = r + gamma P V[t+1]
+        if sparse:  # Q[t] = r + gamma P V[t+1]
+            torch.add(rA, (Pf_csr @ Vt[t + 1].T).T, alpha=gamma, out=Qt[t])
+        else:
+            torch.addmm(rA, Vt[t + 1], PT, alpha=gamma, out=Qt[t])
         torch.logsumexp(Qt[t].view(B, S, A), dim=-1, out=Vt[t])
     pi = torch.exp(Q.view(H, B, S, A) - V.view(H, B, S, 1))  # pi[t, b, s, a]
     D = torch.empty((terms, B, S), dtype=r.dtype)
@@ -151,7 +161,10 @@ def torch_soft_occupancy(
     Dt[0].copy_(start.expand(B, S))
     for t in range(terms - 1):
         sa = (Dt[t][:, :, None] * pit[t]).view(B, S * A)
-        torch.mm(sa, Pf, out=Dt[t + 1])
+        if sparse:  # d_{t+1} = sum_{s,a} d_t(s) pi_t(a|s) P[s, a, .]
+            Dt[t + 1].copy_((PT_csr @ sa.T).T)
+        else:
+            torch.mm(sa, Pf, out=Dt[t + 1])
     disc = gamma ** torch.arange(terms, dtype=r.dtype)
     return torch.einsum("t,tbs->bs", disc, D)
 
