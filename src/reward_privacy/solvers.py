@@ -21,7 +21,7 @@ import weakref
 import numpy as np
 import scipy.sparse as sp
 from scipy.special import logsumexp
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from .mdp import TabularMDP
 
@@ -114,6 +114,20 @@ def _P_flat(mdp: TabularMDP) -> np.ndarray:
     return mdp.P.reshape(mdp.n_states * mdp.n_actions, mdp.n_states)
 
 
+_BLAS: ThreadpoolController | None = None
+
+
+def _one_blas_thread():
+    """A context limiting BLAS to one thread (the products are small: threads only contend).
+
+    The controller is made once: ``threadpool_limits`` rescans the loaded libraries on every call
+    (~0.2 ms, more than a small MDP's whole solve)."""
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = ThreadpoolController()
+    return _BLAS.limit(limits=1)
+
+
 SPARSE_DENSITY = 0.25  # P with fewer non-zeros than this fraction is applied as a CSR matrix
 _OPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -187,7 +201,7 @@ def soft_vi(
     V = np.empty((*batch, H, S))
     Q_all = np.empty((*batch, H, S, A)) if return_q else None
     v_next = None
-    with threadpool_limits(1):  # small products: threads only contend
+    with _one_blas_thread():
         for t in range(H - 1, -1, -1):
             q = r if v_next is None else r + mdp.gamma * ops.backup(v_next).reshape(*batch, S, A)
             m = q.max(axis=-1, keepdims=True)
@@ -250,7 +264,7 @@ def occupancy(
     ops = transition_ops(mdp)  # ops.push(X)[..., s2] = sum_{s,a} X[..., s*A + a] P[s, a, s2]
     rho_sa = np.zeros((*batch, S, A))
     g = 1.0
-    with threadpool_limits(1):
+    with _one_blas_thread():
         for t in range(H):
             sa = d[..., :, None] * _policy_at(pi, t, stationary)
             rho_sa += g * sa
