@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
@@ -140,7 +141,9 @@ def torch_soft_occupancy(
     Pf = P.reshape(S * A, S)  # Pf[s*A + a, s2] = P[s, a, s2]
     sparse = int(torch.count_nonzero(Pf)) < SPARSE_DENSITY * Pf.numel()  # grids: 3-4 successors per (s, a)
     if sparse:  # CSR products (about 3x faster than dense at Four Rooms' size)
-        Pf_csr, PT_csr = Pf.to_sparse_csr(), Pf.T.contiguous().to_sparse_csr()
+        with warnings.catch_warnings():  # torch marks CSR "beta"; the products used here are tested
+            warnings.simplefilter("ignore", UserWarning)
+            Pf_csr, PT_csr = Pf.to_sparse_csr(), Pf.T.contiguous().to_sparse_csr()
     else:
         PT = Pf.T.contiguous()  # V @ PT -> sum_s2 P[s, a, s2] V[s2] at flat index s*A + a
     rA = r[:, :, None].expand(B, S, A).reshape(B, S * A)  # r(s) at flat index s*A + a
