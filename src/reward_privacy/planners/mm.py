@@ -215,7 +215,8 @@ def mm_grid(
         ]
         if not enforce_constraint:
             return out
-        bad = np.flatnonzero([o.diagnostics["constraint_slack"] < 0 for o in out])
+        # The guarantee holds to the search's own tolerance: repair a shortfall larger than TOL (1e-4).
+        bad = np.flatnonzero([o.diagnostics["constraint_slack"] < -TOL for o in out])
         if bad.size == 0:
             return out
         lam_fix, rho_fix, feasible = enforce_stationary_constraint(
