@@ -34,6 +34,8 @@ from typing import Any
 import numpy as np
 import torch
 
+from ._mce_kernel import SparseLearnerOccupancy
+
 from ..mdp import TabularMDP
 from ..rollout import Trajectories
 from .base import ObserverResult, check_occupancy, demo_occupancy
@@ -48,6 +50,7 @@ DEFAULTS: dict[str, Any] = {
     "grad_l2_eps": 1e-4,
     "hidden": 256,
     "features": "rbf50",
+    "kernel": True,  # the compiled sparse kernel where P is sparse (False: torch products throughout)
 }
 ADAM_BETAS = (0.9, 0.999)
 ADAM_EPS = 1e-8
@@ -261,6 +264,9 @@ def fit_batch_info(
     start = torch.as_tensor(np.array(mdp.start), dtype=DTYPE)
     demo_t = torch.as_tensor(demo, dtype=DTYPE)
     gamma, H = float(mdp.gamma), int(mdp.horizon)
+    # A sparse P (grid worlds) takes the compiled kernel (the same recursions, 2-3x faster); dense, torch.
+    sparse = np.count_nonzero(mdp.P) < SPARSE_DENSITY * mdp.P.size
+    kernel = SparseLearnerOccupancy(mdp.P, mdp.start, gamma, H) if sparse and cfg["kernel"] else None
 
     out_r = np.zeros((B, mdp.n_states))
     n_iter = np.zeros(B, dtype=np.int64)
@@ -271,7 +277,7 @@ def fit_batch_info(
     with torch.inference_mode(), _fast_cpu():
         for it in range(1, int(cfg["max_iter"]) + 1):
             r, pre = _forward(p, phi)
-            D = torch_soft_occupancy(P, start, r, gamma, H)
+            D = torch_soft_occupancy(P, start, r, gamma, H) if kernel is None else torch.from_numpy(kernel(r.numpy()))
             w = D - demo_t
             g = _backward(p, phi, pre, w)
             _adam_step(p, g, m, v, it, float(cfg["lr"]))
