@@ -208,7 +208,7 @@ def _w1_once(
                 nn.ReLU(),
                 spectral_norm(nn.Linear(hidden, 1).double()),
             )
-        opt = torch.optim.Adam(net.parameters(), lr=lr)
+        opt = torch.optim.Adam(net.parameters(), lr=lr, foreach=True)  # same numbers as the default, faster
 
         def reward_t() -> torch.Tensor:
             v = net(X)[:, 0]
