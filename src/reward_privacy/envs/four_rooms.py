@@ -143,19 +143,18 @@ def four_rooms(seed: int, room_size: int = 4, n_doors: int | str | None = None,
     n = resolve_n_doors(seed, m, n_doors)
     wall, vd, hd = four_rooms_layout(seed, m, n)
     R, means = room_rewards(seed, room_index(wall, m, m))
-    start = (~wall).ravel().astype(np.float64)
-    start /= start.sum()
     g = 2 * m + 1
     doors = "" if n_doors is None else f"_doors{n}"
-    mdp = TabularMDP(
-        P=grid_slip_transitions(wall, NOISE),
-        reward=R,
-        gamma=GAMMA,
-        horizon=HORIZON,
-        start=start,
-        name=f"four_rooms_{g}x{g}{doors}-seed{seed}",
-        grid_shape=(g, g),
-    )
+    mdp = grid_mdp(wall, R, f"four_rooms_{g}x{g}{doors}-seed{seed}")
     if return_layout:
         return mdp, FourRoomsLayout(wall, vd, hd, means)
     return mdp
+
+
+def grid_mdp(wall: np.ndarray, reward: np.ndarray, name: str) -> TabularMDP:
+    """A Four Rooms MDP on the (n, n) layout ``wall``: 0.7 / 0.15 / 0.15 slip moves, start uniform over
+    the free cells, gamma 0.99, H 500 (shared by the authors' grid and Minigrid's)."""
+    start = (~wall).ravel().astype(np.float64)
+    start /= start.sum()
+    return TabularMDP(P=grid_slip_transitions(wall, NOISE), reward=reward, gamma=GAMMA, horizon=HORIZON,
+                      start=start, name=name, grid_shape=wall.shape)

@@ -23,8 +23,8 @@ import dataclasses
 import numpy as np
 
 from ..mdp import TabularMDP
-from ._common import check_int, grid_slip_transitions
-from .four_rooms import GAMMA, HORIZON, NOISE, room_index, room_rewards
+from ._common import check_int
+from .four_rooms import grid_mdp, room_index, room_rewards
 
 __all__ = ["MINIGRID_SIZE", "MinigridLayout", "four_rooms_minigrid", "minigrid_env", "render_four_rooms"]
 
@@ -79,18 +79,8 @@ def four_rooms_minigrid(seed: int, *, return_layout: bool = False) -> TabularMDP
     wall, goal, agent = _layout(seed)
     c = MINIGRID_SIZE // 2
     R, means = room_rewards(seed, room_index(wall, c, c))
-    start = (~wall).ravel().astype(np.float64)
-    start /= start.sum()
     n = MINIGRID_SIZE
-    mdp = TabularMDP(
-        P=grid_slip_transitions(wall, NOISE),
-        reward=R,
-        gamma=GAMMA,
-        horizon=HORIZON,
-        start=start,
-        name=f"four_rooms_minigrid_{n}x{n}-seed{seed}",
-        grid_shape=(n, n),
-    )
+    mdp = grid_mdp(wall, R, f"four_rooms_minigrid_{n}x{n}-seed{seed}")
     if return_layout:
         return mdp, MinigridLayout(wall, goal, agent, means)
     return mdp

@@ -45,27 +45,10 @@ def dual(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[float, n
 
     One backward soft VI pass and one forward occupancy pass (t < H), numpy float64.
     """
-    S, A, H, g = mdp.n_states, mdp.n_actions, int(mdp.horizon), float(mdp.gamma)
-    Pf = mdp.P.reshape(S * A, S)
     th = np.asarray(theta, dtype=np.float64)
-    pi = np.empty((H, S, A))
-    v = None
-    for t in range(H - 1, -1, -1):
-        q = np.broadcast_to(th[:, None], (S, A)) if v is None else th[:, None] + g * (Pf @ v).reshape(S, A)
-        m = q.max(axis=1, keepdims=True)
-        z = np.exp(q - m)
-        zs = z.sum(axis=1, keepdims=True)
-        v = m[:, 0] + np.log(zs[:, 0])
-        pi[t] = z / zs
-    d = mdp.start.copy()
-    D = np.zeros(S)
-    gt = 1.0
-    for t in range(H):
-        D += gt * d
-        if t + 1 < H:
-            d = (d[:, None] * pi[t]).reshape(S * A) @ Pf
-        gt *= g
-    f = float(mdp.start @ v - th @ demo)
+    vi = solvers.soft_vi(mdp, th, inverse_temperature=1.0)
+    D = solvers.occupancy(mdp, vi.policy, stationary=False).state
+    f = float(mdp.start @ vi.V[0] - th @ demo)
     return f, D - demo, D
 
 
@@ -83,19 +66,13 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
     PfT = np.ascontiguousarray(Pf.T)
     th = np.asarray(theta, dtype=np.float64)
     eye3 = np.eye(S)[:, :, None]  # d theta(s) / d theta(j) broadcast over a: [j, s, a]
-    pi = np.empty((H, S, A))
+    vi = solvers.soft_vi(mdp, th, inverse_temperature=1.0)
+    pi, v = vi.policy, vi.V[0]
     dV = np.empty((H + 1, S, S))  # dV[t][j, s]; dV[H] = 0
     dV[H] = 0.0
     keep_dq = H * S * S * A * 8 <= 256 * 2**20  # cache dQ_t for the forward pass when it fits in 256 MiB
     dQs = np.empty((H, S, S, A)) if keep_dq else None
-    v = None
     for t in range(H - 1, -1, -1):
-        q = np.broadcast_to(th[:, None], (S, A)) if v is None else th[:, None] + g * (Pf @ v).reshape(S, A)
-        m = q.max(axis=1, keepdims=True)
-        z = np.exp(q - m)
-        zs = z.sum(axis=1, keepdims=True)
-        v = m[:, 0] + np.log(zs[:, 0])
-        pi[t] = z / zs
         dQ = eye3 + g * (dV[t + 1] @ PfT).reshape(S, S, A)
         dV[t] = np.einsum("jsa,sa->js", dQ, pi[t])
         if dQs is not None:
