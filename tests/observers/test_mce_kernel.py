@@ -35,3 +35,40 @@ def test_fit_with_and_without_kernel_agree():
     b = mce_paper.fit_batch_info(mdp, occ, seeds=[0, 1], max_iter=15, kernel=False)
     np.testing.assert_allclose(a.rewards, b.rewards, atol=1e-9)
     assert (a.n_iter == b.n_iter).all()
+
+
+def test_polynomial_exp_and_log_match_numpy_to_a_few_ulp():
+    from reward_privacy.observers import _mce_kernel as k
+
+    rng = np.random.default_rng(0)
+    x = -np.abs(rng.normal(scale=40.0, size=20000))
+    x[:4] = [0.0, -1e-300, -707.9, -0.5 * np.log(2.0)]
+    got, ib = np.empty_like(x), np.empty(x.size, dtype=np.int64)
+    k._exp_nonpos(x, got, ib)
+    np.testing.assert_allclose(got, np.exp(x), rtol=4e-16, atol=0)
+    under = np.array([-708.5, -745.0, -1e4, -np.inf])
+    k._exp_nonpos(under, out := np.empty(4), np.empty(4, dtype=np.int64))
+    assert (out == 0.0).all()  # below 3.3e-308 the kernel returns 0 (numpy: subnormal or 0)
+    z = np.concatenate([[1.0, np.sqrt(2.0), 2.0, 4.0, 15.0], 1.0 + 14.0 * rng.random(20000)])
+    k._log_1_to_a(z, lz := np.empty_like(z), np.empty(z.size, dtype=np.int64))
+    np.testing.assert_allclose(lz, np.log(z), rtol=0, atol=1e-15)
+    assert lz[0] == 0.0
+
+
+@pytest.mark.parametrize("env, seed", [("four_rooms_13x13", 43), ("frozen_lake_10x10", 0)])
+def test_unrolled_kernel_equals_generic_kernel(env, seed):
+    """The K=4 unrolled kernel (padded successors, sink rows, reached states only) vs the generic one."""
+    from reward_privacy.observers import _mce_kernel as k
+
+    mdp = envs.make(env, seed)
+    occ = k.SparseLearnerOccupancy(mdp.P, mdp.start, mdp.gamma, 60)
+    assert occ.nxt.shape[1] == 4
+    r = np.random.default_rng(2).normal(scale=3.0, size=(5, mdp.n_states))
+    got = occ(r)
+    rT = np.ascontiguousarray(r[:, occ.live].T)
+    want = np.empty((occ.S, 5))
+    pi = np.empty((occ.H, occ.S, occ.A, 5))
+    k._occupancy_kernel(np.where(occ.nxt >= occ.S, 0, occ.nxt), occ.prob, rT, occ.start, occ.gamma, occ.H,
+                        occ.terms, occ.A, pi, want)
+    np.testing.assert_array_equal(got[:, occ.live], want.T)  # the same operations in the same order
+    assert (got[:, ~occ.live] == 0).all()

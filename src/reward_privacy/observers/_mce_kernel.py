@@ -3,9 +3,23 @@
 The same recursions as :func:`reward_privacy.observers.mce_paper.torch_soft_occupancy` (tested equal to
 1e-10): ``Q[t](s, a) = r(s) + gamma sum_s2 P[s, a, s2] V[t+1](s2)``, ``V[t] = logsumexp_a Q[t]``,
 ``pi_t = exp(Q[t] - V[t])``; ``d_0 = start``, ``d_{t+1} = sum_{s,a} d_t pi_t P``, output
-``sum_{t<terms} gamma^t d_t``. On a grid world each (s, a) has 3-4 successors, so the loops cost a few
-multiply-adds and one exp per (t, s, a): 2-3x faster than batched torch products at the paper's sizes,
-whose time is per-step dispatch. Single-threaded (Snakemake runs one job per core).
+``sum_{t<terms} gamma^t d_t``.
+
+Layout for speed (3 passes of the same recursion, about 2.2x faster than a per-run scalar loop on Four
+Rooms 13x13 with B = 11, ``benchmarks/bench_observers.py``):
+
+- only the states reached from the start's support are kept (walls stay at occupancy 0 exactly);
+- all B runs go through each time step together, the run index innermost (``V[s, b]``,
+  ``pi[t, s, a, b]``), and P is a padded successor list ``nxt[s*A + a, k]``, ``prob[s*A + a, k]``
+  (at least 4 slots; padding has probability 0 and points at a sink row of its own), so with K = 4 the
+  successor sums are unrolled and every inner loop is a branch-free loop over b that the compiler
+  vectorises;
+- ``exp`` and ``log`` are polynomials (:func:`_exp_nonpos`, :func:`_log_1_to_a`), one flat pass per
+  step, because libm's scalar calls stop vectorisation; both are within a few ulp of numpy on the ranges
+  used (``exp`` on ``x <= 0``, ``log`` on ``[1, A]``). The summation orders are those of the plain
+  recursion, so results differ from it only through those ulp (1.6e-13 on Four Rooms 13x13).
+
+Single-threaded (Snakemake runs one job per core).
 """
 
 from __future__ import annotations
@@ -14,82 +28,292 @@ import numba
 import numpy as np
 import scipy.sparse as sp
 
+CACHE = True
+LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that n * LN2_HI is exact for |n| < 2^11
+LN2_LO = 1.90821492927058770002e-10
+LOG2E = 1.4426950408889634
+EXP_MIN = -708.0  # exp(x) for x below this is returned as 0 (it is < 3.3e-308)
+SQRT2 = 1.4142135623730951
+# 1/k! for k = 13 .. 0 (Horner order): Taylor of e^f on |f| <= ln2 / 2, truncation error < 5e-18
+_EXP_C = tuple(1.0 / float(np.prod(np.arange(1, k + 1))) for k in range(13, -1, -1))
+# 2 / (2j + 1) for j = 11 .. 0: log(m) = u * sum_j c_j u^(2j), u = (m - 1)/(m + 1), |u| <= 0.172
+_LOG_C = tuple(2.0 / (2 * j + 1) for j in range(11, -1, -1))
 
-@numba.njit(cache=True)
-def _occupancy_kernel(indptr, indices, data, r, start, gamma, H, terms, A, out):  # pragma: no cover (compiled)
-    B, S = r.shape
-    pi = np.empty((H, S, A))
-    V = np.empty(S)
-    Vn = np.zeros(S)
-    d = np.empty(S)
-    dn = np.empty(S)
-    for b in range(B):
+
+@numba.njit(cache=CACHE, error_model="numpy", inline="always")
+def _exp_poly(f):  # pragma: no cover (compiled)
+    c = _EXP_C
+    p = c[0]
+    for i in range(1, len(c)):
+        p = p * f + c[i]
+    return p
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def _exp_nonpos(x, out, ibuf):  # pragma: no cover (compiled)
+    """``out[i] = exp(x[i])`` for ``x <= 0`` (1-D arrays, ``out`` may be ``x``; ``ibuf`` int64 scratch)."""
+    n_el = x.shape[0]
+    fbuf = ibuf.view(np.float64)
+    for i in range(n_el):
+        xi = x[i]
+        keep = xi >= EXP_MIN
+        xi = max(xi, EXP_MIN)
+        n = np.floor(xi * LOG2E + 0.5)
+        f = (xi - n * LN2_HI) - n * LN2_LO
+        out[i] = _exp_poly(f)
+        # the bits of 2.0 ** n (n >= -1022: a normal number), or of 0.0 where exp(x) < 3.3e-308
+        ibuf[i] = ((np.int64(n) + 1023) << 52) if keep else np.int64(0)
+    for i in range(n_el):
+        out[i] *= fbuf[i]
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def _log_1_to_a(z, out, ibuf):  # pragma: no cover (compiled)
+    """``out[i] = log(z[i])`` for finite ``z >= 1`` (1-D arrays; ``ibuf`` int64 scratch)."""
+    n_el = z.shape[0]
+    zbits = z.view(np.int64)
+    mbuf = ibuf.view(np.float64)
+    for i in range(n_el):
+        ibuf[i] = (zbits[i] & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000  # mantissa m in [1, 2)
+    c = _LOG_C
+    for i in range(n_el):
+        e = np.float64((zbits[i] >> 52) - 1023)
+        m = mbuf[i]
+        big = m > SQRT2
+        m = m * 0.5 if big else m
+        e = e + 1.0 if big else e
+        u = (m - 1.0) / (m + 1.0)
+        u2 = u * u
+        p = c[0]
+        for j in range(1, len(c)):
+            p = p * u2 + c[j]
+        out[i] = e * LN2_HI + (e * LN2_LO + u * p)
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def _occupancy_kernel(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pragma: no cover (compiled)
+    """``out (S, B)``: discounted learner occupancy of the runs ``r (S, B)``; ``pi`` (H, S, A, B) scratch."""
+    S, B = r.shape
+    K = nxt.shape[1]
+    V = np.zeros((S, B))
+    Vn = np.zeros((S, B))
+    acc = np.empty(B)
+    mx = np.empty((S, B))
+    lz = np.empty(S * B)
+    ib = np.empty(S * A * B, dtype=np.int64)
+    ib_s = np.empty(S * B, dtype=np.int64)
+    for t in range(H - 1, -1, -1):
+        q = pi[t]  # (S, A, B): Q[t], then pi_t in place
         for s in range(S):
-            Vn[s] = 0.0
-        for t in range(H - 1, -1, -1):
-            for s in range(S):
-                m = -np.inf
-                for a in range(A):
-                    row = s * A + a
-                    acc = 0.0
-                    if t < H - 1:
-                        for k in range(indptr[row], indptr[row + 1]):
-                            acc += data[k] * Vn[indices[k]]
-                    qa = r[b, s] + gamma * acc
-                    pi[t, s, a] = qa
-                    if qa > m:
-                        m = qa
-                z = 0.0
-                for a in range(A):
-                    e = np.exp(pi[t, s, a] - m)
-                    pi[t, s, a] = e
-                    z += e
-                V[s] = m + np.log(z)
-                for a in range(A):
-                    pi[t, s, a] /= z
-            for s in range(S):
-                Vn[s] = V[s]
-        w = 1.0
+            for b in range(B):
+                mx[s, b] = -np.inf
+            for a in range(A):
+                row = s * A + a
+                for b in range(B):
+                    acc[b] = 0.0
+                if t < H - 1:
+                    for k in range(K):
+                        j = nxt[row, k]
+                        p = prob[row, k]
+                        for b in range(B):
+                            acc[b] += p * Vn[j, b]
+                for b in range(B):
+                    qa = r[s, b] + gamma * acc[b]
+                    q[s, a, b] = qa
+                    mx[s, b] = max(mx[s, b], qa)
+            for a in range(A):
+                for b in range(B):
+                    q[s, a, b] -= mx[s, b]
+        flat = q.reshape(S * A * B)
+        _exp_nonpos(flat, flat, ib)
+        zs = V.reshape(S * B)  # z[s, b] = sum_a e, then V[t] = max + log z
         for s in range(S):
-            d[s] = start[s]
-            out[b, s] = start[s]
-        for t in range(terms - 1):
-            for s in range(S):
-                dn[s] = 0.0
-            for s in range(S):
-                ds = d[s]
-                if ds == 0.0:
-                    continue
-                for a in range(A):
-                    x = ds * pi[t, s, a]
-                    row = s * A + a
-                    for k in range(indptr[row], indptr[row + 1]):
-                        dn[indices[k]] += x * data[k]
-            w *= gamma
-            for s in range(S):
-                d[s] = dn[s]
-                out[b, s] += w * dn[s]
+            for b in range(B):
+                zs[s * B + b] = 0.0
+            for a in range(A):
+                for b in range(B):
+                    zs[s * B + b] += q[s, a, b]
+        _log_1_to_a(zs, lz, ib_s)
+        for s in range(S):
+            for a in range(A):
+                for b in range(B):
+                    q[s, a, b] /= V[s, b]
+            for b in range(B):
+                Vn[s, b] = mx[s, b] + lz[s * B + b]
+    d = np.empty((S, B))
+    dn = np.empty((S, B))
+    x = np.empty(B)
+    for s in range(S):
+        for b in range(B):
+            d[s, b] = start[s]
+            out[s, b] = start[s]
+    w = 1.0
+    for t in range(terms - 1):
+        for s in range(S):
+            for b in range(B):
+                dn[s, b] = 0.0
+        pt = pi[t]
+        for s in range(S):
+            for a in range(A):
+                row = s * A + a
+                for b in range(B):
+                    x[b] = d[s, b] * pt[s, a, b]
+                for k in range(K):
+                    j = nxt[row, k]
+                    p = prob[row, k]
+                    for b in range(B):
+                        dn[j, b] += x[b] * p
+        w *= gamma
+        for s in range(S):
+            for b in range(B):
+                d[s, b] = dn[s, b]
+                out[s, b] += w * dn[s, b]
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pragma: no cover (compiled)
+    """:func:`_occupancy_kernel` for at most 4 successors per (s, a) (``nxt``, ``prob`` padded to 4).
+
+    The successor sums are written out (same order, so the same numbers); every inner loop is over b
+    only, and exp is one flat pass over the step's (S, A, B) slab.
+    """
+    S, B = r.shape
+    Vn = np.zeros((S + 4, B))  # rows S..S+3: the padding's sinks (0, never read with weight != 0)
+    mx = np.empty(B)
+    z = np.empty(B)
+    zs = np.empty((S, B))
+    mxs = np.empty((S, B))
+    lz = np.empty(S * B)
+    ib_s = np.empty(S * B, dtype=np.int64)
+    ib = np.empty(S * A * B, dtype=np.int64)
+    xs = np.empty((S, A, B))
+    for t in range(H - 1, -1, -1):
+        q = pi[t]  # (S, A, B): Q[t], then pi_t in place
+        last = t == H - 1
+        for s in range(S):
+            for a in range(A):
+                row = s * A + a
+                j0, j1, j2, j3 = nxt[row, 0], nxt[row, 1], nxt[row, 2], nxt[row, 3]
+                p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
+                if last:
+                    for b in range(B):
+                        q[s, a, b] = r[s, b] + gamma * 0.0
+                else:
+                    for b in range(B):
+                        acc = (((0.0 + p0 * Vn[j0, b]) + p1 * Vn[j1, b]) + p2 * Vn[j2, b]) + p3 * Vn[j3, b]
+                        q[s, a, b] = r[s, b] + gamma * acc
+            for b in range(B):
+                mx[b] = -np.inf
+            for a in range(A):
+                for b in range(B):
+                    mx[b] = max(mx[b], q[s, a, b])
+            for a in range(A):
+                for b in range(B):
+                    xs[s, a, b] = q[s, a, b] - mx[b]
+            for b in range(B):
+                mxs[s, b] = mx[b]
+        # one vectorised pass per step (into another array: in place, the compiler's alias check fails)
+        _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B), ib)
+        for s in range(S):
+            for b in range(B):
+                z[b] = 0.0
+            for a in range(A):
+                for b in range(B):
+                    z[b] += q[s, a, b]
+            for a in range(A):
+                for b in range(B):
+                    q[s, a, b] /= z[b]
+            for b in range(B):
+                zs[s, b] = z[b]
+        _log_1_to_a(zs.reshape(S * B), lz, ib_s)
+        for s in range(S):
+            for b in range(B):
+                Vn[s, b] = mxs[s, b] + lz[s * B + b]
+    d = np.empty((S, B))
+    dn = np.empty((S + 4, B))  # rows S..S+3: the padding's sinks
+    for s in range(S):
+        for b in range(B):
+            d[s, b] = start[s]
+            out[s, b] = start[s]
+    w = 1.0
+    for t in range(terms - 1):
+        for s in range(S + 4):
+            for b in range(B):
+                dn[s, b] = 0.0
+        pt = pi[t]
+        for s in range(S):
+            for a in range(A):
+                row = s * A + a
+                j0, j1, j2, j3 = nxt[row, 0], nxt[row, 1], nxt[row, 2], nxt[row, 3]
+                p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
+                for b in range(B):
+                    x = d[s, b] * pt[s, a, b]
+                    dn[j0, b] += x * p0
+                    dn[j1, b] += x * p1
+                    dn[j2, b] += x * p2
+                    dn[j3, b] += x * p3
+        w *= gamma
+        for s in range(S):
+            for b in range(B):
+                d[s, b] = dn[s, b]
+                out[s, b] += w * dn[s, b]
+
+
+def _reach_closed(P: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """(S,) bool: states reachable from the start's support under any actions."""
+    S = P.shape[0]
+    succ = (P.reshape(S, -1, S) > 0).any(axis=1)  # succ[s, s2]
+    seen = start > 0
+    while True:
+        nxt = seen | succ[seen].any(axis=0)
+        if (nxt == seen).all():
+            return seen
+        seen = nxt
 
 
 class SparseLearnerOccupancy:
     """``occ(r (B, S)) -> (B, S)``: the learner's discounted state occupancy over ``terms`` steps."""
 
     def __init__(self, P: np.ndarray, start: np.ndarray, gamma: float, horizon: int, terms: int | None = None):
-        S, A, _ = P.shape
-        csr = sp.csr_matrix(np.asarray(P, dtype=np.float64).reshape(S * A, S))
+        S_all, A, _ = P.shape
+        P = np.asarray(P, dtype=np.float64)
+        # States never reached (walls) keep occupancy 0 exactly and no reached state leads to them:
+        # the recursion runs on the reached ones only, in their original order.
+        self.live = _reach_closed(P, np.asarray(start))
+        live_ix = np.flatnonzero(self.live)
+        S = live_ix.size
+        csr = sp.csr_matrix(P[live_ix][:, :, live_ix].reshape(S * A, S))
         csr.sort_indices()
-        self.indptr = csr.indptr.astype(np.int64)
-        self.indices = csr.indices.astype(np.int64)
-        self.data = csr.data.astype(np.float64)
-        self.start = np.ascontiguousarray(start, dtype=np.float64)
-        self.gamma, self.H, self.A = float(gamma), int(horizon), int(A)
+        counts = np.diff(csr.indptr)
+        K = max(int(counts.max()), 4)  # padded to 4 at least: the unrolled kernel takes K == 4
+        # padding: probability 0, slot k pointing at sink row S + k (distinct rows, so the compiler's
+        # alias checks pass; the generic kernel maps them back to state 0)
+        self.nxt = np.tile(S + np.arange(K, dtype=np.int64), (S * A, 1))
+        self.prob = np.zeros((S * A, K))
+        for row in range(S * A):
+            lo, hi = csr.indptr[row], csr.indptr[row + 1]
+            self.nxt[row, : hi - lo] = csr.indices[lo:hi]
+            self.prob[row, : hi - lo] = csr.data[lo:hi]
+        self.start = np.ascontiguousarray(np.asarray(start, dtype=np.float64)[live_ix])
+        self.gamma, self.H, self.A, self.S, self.S_all = float(gamma), int(horizon), int(A), int(S), int(S_all)
         self.terms = self.H + 1 if terms is None else int(terms)
         if self.terms > self.H + 1:
             raise ValueError(f"terms: {self.terms}; at most horizon + 1 = {self.H + 1}")
+        self._work = np.empty(0)
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
-        r = np.ascontiguousarray(r, dtype=np.float64)
-        out = np.empty_like(r)
-        _occupancy_kernel(self.indptr, self.indices, self.data, r, self.start, self.gamma, self.H, self.terms,
-                          self.A, out)
-        return out
+        r = np.asarray(r, dtype=np.float64)
+        B = r.shape[0]
+        n = self.H * self.S * self.A * B
+        if self._work.size < n:  # reused across calls (B only shrinks during a fit)
+            self._work = np.empty(n)
+        pi = self._work[:n].reshape(self.H, self.S, self.A, B)
+        out = np.empty((self.S, B))
+        rT = np.ascontiguousarray(r[:, self.live].T)
+        if self.nxt.shape[1] == 4:
+            _occupancy_kernel4(self.nxt, self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out)
+        else:
+            _occupancy_kernel(np.where(self.nxt >= self.S, 0, self.nxt), self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out)
+        full = np.zeros((B, self.S_all))
+        full[:, self.live] = out.T
+        return full
