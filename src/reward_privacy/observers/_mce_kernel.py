@@ -102,6 +102,7 @@ def _occupancy_kernel(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # prag
     lz = np.empty(S * B)
     ib = np.empty(S * A * B, dtype=np.int64)
     ib_s = np.empty(S * B, dtype=np.int64)
+    xs = np.empty((S, A, B))
     for t in range(H - 1, -1, -1):
         q = pi[t]  # (S, A, B): Q[t], then pi_t in place
         for s in range(S):
@@ -123,9 +124,8 @@ def _occupancy_kernel(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # prag
                     mx[s, b] = max(mx[s, b], qa)
             for a in range(A):
                 for b in range(B):
-                    q[s, a, b] -= mx[s, b]
-        flat = q.reshape(S * A * B)
-        _exp_nonpos(flat, flat, ib)
+                    xs[s, a, b] = q[s, a, b] - mx[s, b]
+        _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B), ib)
         zs = V.reshape(S * B)  # z[s, b] = sum_a e, then V[t] = max + log z
         for s in range(S):
             for b in range(B):
