@@ -61,7 +61,21 @@ def test_smoke_run_outputs(smoke_dir) -> None:
             assert (smoke_dir / "figures" / f"{name}.{ext}").stat().st_size > 1000
     for rep in ("replication", "observer_strength"):
         assert (smoke_dir / "results" / "reports" / f"{rep}.html").stat().st_size > 10_000
-    assert "config hash" in (smoke_dir / "paper_tables" / "PROVENANCE.md").read_text()
+    prov = (smoke_dir / "paper_tables" / "PROVENANCE.md").read_text()
+    assert "config hash" in prov and "run wall time" in prov
+
+
+def test_smoke_dag_timing(smoke_dir) -> None:
+    """benchmarks/results/dag.json: the run's wall time and per-group sums agree with the benchmark files."""
+    dag = read_json(smoke_dir / "benchmarks" / "results" / "dag.json")
+    tsvs = list((smoke_dir / "results" / "benchmarks").rglob("*.tsv"))
+    assert dag["n_jobs_benchmarked"] == len(tsvs) > 0
+    assert {"plan", "observe", "mdp"} <= set(dag["groups"])
+    assert sum(g["jobs"] for g in dag["groups"].values()) == len(tsvs)
+    assert sum(g["wall_s"] for g in dag["groups"].values()) == pytest.approx(dag["summed_job_wall_s"], abs=0.1)
+    # the run took at least as long as its longest job, and (2 cores) at least half the summed job time
+    assert dag["total_wall_s"] >= max(g["max_job_s"] for g in dag["groups"].values())
+    assert dag["total_wall_s"] >= dag["summed_job_wall_s"] / dag["cores"] - 1.0
 
 
 def test_smoke_tables_long_format(smoke_dir) -> None:

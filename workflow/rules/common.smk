@@ -156,7 +156,7 @@ def fig3_params(wildcards):
 
 
 def provenance_params(wildcards):
-    return {"config_hash": config_hash(), "config": config}
+    return {"config_hash": config_hash(), "config": config, "cores": workflow.cores}
 
 
 # ------------------------------------------------------------------ run lists and file lists

@@ -72,13 +72,14 @@ rule claims:
 
 
 rule provenance:
-    """paper_tables/PROVENANCE.md: commit, config hash, date, wall time per rule group."""
+    """paper_tables/PROVENANCE.md and benchmarks/results/dag.json: commit, config hash, date, run wall time per rule group."""
     input:
         tables=table_files(),
         figures=figure_files(),
         claims="paper_tables/claims.md",
     output:
         "paper_tables/PROVENANCE.md",
+        "benchmarks/results/dag.json",
     log:
         "logs/tables/provenance.log",
     params:
