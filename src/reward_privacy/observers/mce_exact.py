@@ -62,8 +62,7 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
     Memory H S^2 (the dV_t) plus H S A.
     """
     S, A, H, g = mdp.n_states, mdp.n_actions, int(mdp.horizon), float(mdp.gamma)
-    Pf = mdp.P.reshape(S * A, S)
-    PfT = np.ascontiguousarray(Pf.T)
+    ops = solvers.transition_ops(mdp)  # P V and X P, as CSR products where P is sparse (grid worlds)
     th = np.asarray(theta, dtype=np.float64)
     eye3 = np.eye(S)[:, :, None]  # d theta(s) / d theta(j) broadcast over a: [j, s, a]
     vi = solvers.soft_vi(mdp, th, inverse_temperature=1.0)
@@ -73,7 +72,7 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
     keep_dq = H * S * S * A * 8 <= 256 * 2**20  # cache dQ_t for the forward pass when it fits in 256 MiB
     dQs = np.empty((H, S, S, A)) if keep_dq else None
     for t in range(H - 1, -1, -1):
-        dQ = eye3 + g * (dV[t + 1] @ PfT).reshape(S, S, A)
+        dQ = eye3 + g * ops.backup(dV[t + 1]).reshape(S, S, A)
         dV[t] = np.einsum("jsa,sa->js", dQ, pi[t])
         if dQs is not None:
             dQs[t] = dQ
@@ -86,11 +85,11 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
         D += gt * d
         Hs += gt * dd
         if t + 1 < H:
-            dQ = dQs[t] if dQs is not None else eye3 + g * (dV[t + 1] @ PfT).reshape(S, S, A)
+            dQ = dQs[t] if dQs is not None else eye3 + g * ops.backup(dV[t + 1]).reshape(S, S, A)
             dpi = pi[t] * (dQ - dV[t][:, :, None])
             dsa = dd[:, :, None] * pi[t] + d[None, :, None] * dpi  # [j, s, a]
-            dd = dsa.reshape(S, S * A) @ Pf
-            d = (d[:, None] * pi[t]).reshape(S * A) @ Pf
+            dd = ops.push(dsa.reshape(S, S * A))
+            d = ops.push((d[:, None] * pi[t]).reshape(S * A))
         gt *= g
     f = float(mdp.start @ v - th @ demo)
     return f, D - demo, 0.5 * (Hs + Hs.T)
