@@ -11,9 +11,12 @@ from reward_privacy.observers import mce_paper
 from reward_privacy.observers._mce_kernel import SparseLearnerOccupancy
 
 
+@pytest.mark.parametrize("env, seed", [("frozen_lake_5x5", 0), ("random_mdp", 9), ("cyber_security", 1)])
 @pytest.mark.parametrize("terms", [None, "H"])
-def test_kernel_equals_torch_occupancy(terms):
-    mdp = envs.make("frozen_lake_5x5", 0)
+def test_kernel_equals_torch_occupancy(terms, env, seed):
+    """Successor-list kernel (Frozen Lake) and BLAS kernel (dense Random MDP, Cyber) vs torch."""
+    mdp = envs.make(env, seed)
+    assert SparseLearnerOccupancy(mdp.P, mdp.start, mdp.gamma, 5).dense == (env != "frozen_lake_5x5")
     H = mdp.horizon
     n = None if terms is None else H
     r = np.random.default_rng(0).normal(scale=2.0, size=(3, mdp.n_states))

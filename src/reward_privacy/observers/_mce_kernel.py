@@ -1,4 +1,4 @@
-"""Compiled (numba) learner occupancy of MCE-IRL on a sparse P: soft VI at temperature 1, forward pass.
+"""Compiled (numba) learner occupancy of MCE-IRL: soft VI at temperature 1, then the forward pass.
 
 The same recursions as :func:`reward_privacy.observers.mce_paper.torch_soft_occupancy` (tested equal to
 1e-10): ``Q[t](s, a) = r(s) + gamma sum_s2 P[s, a, s2] V[t+1](s2)``, ``V[t] = logsumexp_a Q[t]``,
@@ -19,6 +19,8 @@ Rooms 13x13 with B = 11, ``benchmarks/bench_observers.py``):
   used (``exp`` on ``x <= 0``, ``log`` on ``[1, A]``). The summation orders are those of the plain
   recursion, so results differ from it only through those ulp (1.6e-13 on Four Rooms 13x13).
 
+A dense P (Random MDP, Cyber) takes :func:`_occupancy_kernel_dense`: the P products are BLAS matrix
+products over all runs at once (1.6x faster than the torch recursion there).
 Single-threaded (Snakemake runs one job per core).
 """
 
@@ -26,9 +28,11 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+import scipy.linalg.cython_blas  # noqa: F401  (numba's np.dot calls it: loaded before any thread limit)
 import scipy.sparse as sp
 
 CACHE = True
+DENSE_K = 16  # above this many successors per (s, a) the kernel uses BLAS products
 LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that n * LN2_HI is exact for |n| < 2^11
 LN2_LO = 1.90821492927058770002e-10
 LOG2E = 1.4426950408889634
@@ -259,6 +263,78 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
                 out[s, b] += w * dn[s, b]
 
 
+@numba.njit(cache=CACHE, error_model="numpy")
+def _occupancy_kernel_dense(Pf, PfT, r, start, gamma, H, terms, A, pi, out):  # pragma: no cover (compiled)
+    """:func:`_occupancy_kernel` for a dense ``Pf[s*A + a, s2]`` (``PfT`` its transpose): the P products
+    are BLAS matrix products over all runs at once, the rest the same passes."""
+    S, B = r.shape
+    Vn = np.zeros((S, B))
+    mx = np.empty(B)
+    z = np.empty(B)
+    zs = np.empty((S, B))
+    mxs = np.empty((S, B))
+    lz = np.empty(S * B)
+    ib_s = np.empty(S * B, dtype=np.int64)
+    ib = np.empty(S * A * B, dtype=np.int64)
+    xs = np.empty((S, A, B))
+    for t in range(H - 1, -1, -1):
+        q = pi[t]  # (S, A, B)
+        if t < H - 1:
+            pv = np.dot(Pf, Vn)  # (S*A, B): sum_s2 P[s, a, s2] V[t+1](s2)
+        else:
+            pv = np.zeros((S * A, B))
+        for s in range(S):
+            for a in range(A):
+                row = s * A + a
+                for b in range(B):
+                    q[s, a, b] = r[s, b] + gamma * pv[row, b]
+            for b in range(B):
+                mx[b] = -np.inf
+            for a in range(A):
+                for b in range(B):
+                    mx[b] = max(mx[b], q[s, a, b])
+            for a in range(A):
+                for b in range(B):
+                    xs[s, a, b] = q[s, a, b] - mx[b]
+            for b in range(B):
+                mxs[s, b] = mx[b]
+        _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B), ib)
+        for s in range(S):
+            for b in range(B):
+                z[b] = 0.0
+            for a in range(A):
+                for b in range(B):
+                    z[b] += q[s, a, b]
+            for a in range(A):
+                for b in range(B):
+                    q[s, a, b] /= z[b]
+            for b in range(B):
+                zs[s, b] = z[b]
+        _log_1_to_a(zs.reshape(S * B), lz, ib_s)
+        for s in range(S):
+            for b in range(B):
+                Vn[s, b] = mxs[s, b] + lz[s * B + b]
+    d = np.empty((S, B))
+    x = np.empty((S * A, B))
+    for s in range(S):
+        for b in range(B):
+            d[s, b] = start[s]
+            out[s, b] = start[s]
+    w = 1.0
+    for t in range(terms - 1):
+        pt = pi[t]
+        for s in range(S):
+            for a in range(A):
+                for b in range(B):
+                    x[s * A + a, b] = d[s, b] * pt[s, a, b]
+        dn = np.dot(PfT, x)  # (S, B): sum_{s,a} x[s*A + a] P[s, a, s2]
+        w *= gamma
+        for s in range(S):
+            for b in range(B):
+                d[s, b] = dn[s, b]
+                out[s, b] += w * dn[s, b]
+
+
 def _reach_closed(P: np.ndarray, start: np.ndarray) -> np.ndarray:
     """(S,) bool: states reachable from the start's support under any actions."""
     S = P.shape[0]
@@ -271,8 +347,12 @@ def _reach_closed(P: np.ndarray, start: np.ndarray) -> np.ndarray:
         seen = nxt
 
 
-class SparseLearnerOccupancy:
-    """``occ(r (B, S)) -> (B, S)``: the learner's discounted state occupancy over ``terms`` steps."""
+class LearnerOccupancy:
+    """``occ(r (B, S)) -> (B, S)``: the learner's discounted state occupancy over ``terms`` steps.
+
+    Successor lists (unrolled for at most 4 successors per (s, a): grid worlds) or, for a dense P
+    (more than ``DENSE_K`` successors), BLAS products; call it with BLAS limited to one thread.
+    """
 
     def __init__(self, P: np.ndarray, start: np.ndarray, gamma: float, horizon: int, terms: int | None = None):
         S_all, A, _ = P.shape
@@ -295,6 +375,10 @@ class SparseLearnerOccupancy:
             self.nxt[row, : hi - lo] = csr.indices[lo:hi]
             self.prob[row, : hi - lo] = csr.data[lo:hi]
         self.start = np.ascontiguousarray(np.asarray(start, dtype=np.float64)[live_ix])
+        self.dense = K > DENSE_K  # many successors per (s, a): BLAS products beat the successor lists
+        if self.dense:
+            self.Pf = np.ascontiguousarray(csr.toarray())
+            self.PfT = np.ascontiguousarray(self.Pf.T)
         self.gamma, self.H, self.A, self.S, self.S_all = float(gamma), int(horizon), int(A), int(S), int(S_all)
         self.terms = self.H + 1 if terms is None else int(terms)
         if self.terms > self.H + 1:
@@ -310,10 +394,16 @@ class SparseLearnerOccupancy:
         pi = self._work[:n].reshape(self.H, self.S, self.A, B)
         out = np.empty((self.S, B))
         rT = np.ascontiguousarray(r[:, self.live].T)
-        if self.nxt.shape[1] == 4:
+        if self.dense:
+            _occupancy_kernel_dense(self.Pf, self.PfT, rT, self.start, self.gamma, self.H, self.terms, self.A, pi,
+                                    out)
+        elif self.nxt.shape[1] == 4:
             _occupancy_kernel4(self.nxt, self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out)
         else:
             _occupancy_kernel(np.where(self.nxt >= self.S, 0, self.nxt), self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out)
         full = np.zeros((B, self.S_all))
         full[:, self.live] = out.T
         return full
+
+
+SparseLearnerOccupancy = LearnerOccupancy  # the earlier name

@@ -34,7 +34,9 @@ from typing import Any
 import numpy as np
 import torch
 
-from ._mce_kernel import SparseLearnerOccupancy
+from threadpoolctl import threadpool_limits
+
+from ._mce_kernel import LearnerOccupancy
 
 from ..mdp import TabularMDP
 from ..rollout import Trajectories
@@ -50,7 +52,7 @@ DEFAULTS: dict[str, Any] = {
     "grad_l2_eps": 1e-4,
     "hidden": 256,
     "features": "rbf50",
-    "kernel": True,  # the compiled sparse kernel where P is sparse (False: torch products throughout)
+    "kernel": True,  # the compiled learner-occupancy kernel (False: torch products throughout)
 }
 ADAM_BETAS = (0.9, 0.999)
 ADAM_EPS = 1e-8
@@ -264,9 +266,8 @@ def fit_batch_info(
     start = torch.as_tensor(np.array(mdp.start), dtype=DTYPE)
     demo_t = torch.as_tensor(demo, dtype=DTYPE)
     gamma, H = float(mdp.gamma), int(mdp.horizon)
-    # A sparse P (grid worlds) takes the compiled kernel (the same recursions, 2-3x faster); dense, torch.
-    sparse = np.count_nonzero(mdp.P) < SPARSE_DENSITY * mdp.P.size
-    kernel = SparseLearnerOccupancy(mdp.P, mdp.start, gamma, H) if sparse and cfg["kernel"] else None
+    # The compiled kernel (the same recursions; 2.3x faster than torch on Four Rooms, 1.6x on dense P)
+    kernel = LearnerOccupancy(mdp.P, mdp.start, gamma, H) if cfg["kernel"] else None
 
     out_r = np.zeros((B, mdp.n_states))
     n_iter = np.zeros(B, dtype=np.int64)
@@ -274,7 +275,7 @@ def fit_batch_info(
     linf_out = np.full(B, np.nan)
     gnorm_out = np.full(B, np.nan)
     idx = np.arange(B)  # original index of each row still in the batch
-    with torch.inference_mode(), _fast_cpu():
+    with torch.inference_mode(), _fast_cpu(), threadpool_limits(1):
         for it in range(1, int(cfg["max_iter"]) + 1):
             r, pre = _forward(p, phi)
             D = torch_soft_occupancy(P, start, r, gamma, H) if kernel is None else torch.from_numpy(kernel(r.numpy()))
