@@ -21,12 +21,16 @@ Part 2 section 3.2):
   trained for 51 passes x 150 Adam steps (lr 0.1) on ``-sum (x - x*) R_aug``; regenerated from a new
   seed (at most 10 retries) while E- > E_hat. E- is the return of the last pass's ``x`` (the reward
   before the final 150 steps, as the code; ``diagnostics["e_minus_final"]`` has the final reward's).
+  The training is written out by hand (forward, gradient, Adam; torch's kernels wherever the rounding
+  is theirs) and gives the numbers of torch autograd + ``torch.optim.Adam`` (``_w1_once_torch``) bit
+  for bit when that runs with one torch thread, 5-9x faster per step.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -167,7 +171,7 @@ def f_divergence(mdp: TabularMDP, ref: Any, name: str, *, n_passes: int = F_DIV_
     return AntiReward(name, r, e_minus, {"e_minus_normalised": e_norm, "n_passes": int(n_passes)})
 
 
-# -------------------------------------------------------------------- W-1 (torch)
+# ---------------------------------------------------------------------------- W-1
 def _w1_inputs(mdp: TabularMDP, action_encoding: bool) -> np.ndarray:
     """Net inputs: features (S, 50), or [features, one-hot action] per (s, a) flattened (S*A, 50+A)."""
     phi = mdp.features("rbf50")
@@ -177,6 +181,198 @@ def _w1_inputs(mdp: TabularMDP, action_encoding: bool) -> np.ndarray:
     feats = np.repeat(phi, A, axis=0)  # row s*A + a
     acts = np.tile(np.eye(A), (S, 1))
     return np.concatenate([feats, acts], axis=1)
+
+
+def _w1_torch_net(n_in: int, seed: int, hidden: int | None) -> Any:
+    """The initial spectral-norm torch net (float64, training mode) drawn from ``torch.manual_seed(seed)``."""
+    import torch
+    from torch import nn
+    from torch.nn.utils.parametrizations import spectral_norm
+
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(int(seed))
+        if hidden is None:
+            return nn.Sequential(spectral_norm(nn.Linear(n_in, 1).double()))
+        return nn.Sequential(
+            spectral_norm(nn.Linear(n_in, hidden).double()),
+            nn.ReLU(),
+            spectral_norm(nn.Linear(hidden, 1).double()),
+        )
+
+
+def _to_sa(v: np.ndarray, S: int, A: int, action_encoding: bool) -> np.ndarray:
+    """Net values (S*A,) or (S,) as a reward r[s, a] (S, A)."""
+    return v.reshape(S, A).copy() if action_encoding else np.broadcast_to(v[:, None], (S, A)).copy()
+
+
+def _w1_once_torch(
+    mdp: TabularMDP,
+    x_star: np.ndarray,
+    seed: int,
+    *,
+    hidden: int | None,
+    action_encoding: bool,
+    n_outer: int,
+    n_inner: int,
+    lr: float,
+    norm: float,
+) -> tuple[np.ndarray, float, float]:
+    """One W-1 generation with torch autograd + Adam (the reference for :func:`_w1_once`)."""
+    import torch
+
+    S, A = mdp.n_states, mdp.n_actions
+    X = torch.as_tensor(_w1_inputs(mdp, action_encoding), dtype=torch.float64)
+    with torch.random.fork_rng(devices=[]):
+        net = _w1_torch_net(X.shape[1], seed, hidden)
+        opt = torch.optim.Adam(net.parameters(), lr=lr, foreach=True)  # same numbers as the default, faster
+
+        def reward_t() -> torch.Tensor:
+            v = net(X)[:, 0]
+            return norm * v / torch.clamp(torch.linalg.vector_norm(v), min=1e-12)
+
+        e_minus = float("nan")
+        for _ in range(n_outer):
+            with torch.no_grad():
+                r_now = _to_sa(reward_t().numpy(), S, A, action_encoding)
+            x = _rho_opt(mdp, r_now)
+            e_minus = _true_return(mdp, x)
+            diff = x - x_star  # (S, A)
+            d = torch.as_tensor(diff.reshape(-1) if action_encoding else diff.sum(axis=1))
+            for _ in range(n_inner):
+                opt.zero_grad()
+                loss = -(d * reward_t()).sum()
+                loss.backward()
+                opt.step()
+        with torch.no_grad():
+            r_final = _to_sa(reward_t().numpy(), S, A, action_encoding)
+    e_final = _true_return(mdp, _rho_opt(mdp, r_final))
+    return r_final, e_minus, e_final
+
+
+def _aligned(*shape: int) -> np.ndarray:
+    """An uninitialised float64 array whose data starts on a 64-byte boundary, as torch's CPU
+    allocator's (so that BLAS kernels see the same alignment as on the torch path)."""
+    n = int(np.prod(shape))
+    raw = np.empty(n + 8)
+    off = (-raw.ctypes.data % 64) // 8
+    return raw[off:off + n].reshape(shape)
+
+
+class _SNLinear:
+    """A spectral-norm linear layer ``y[n, o] = sum_i x[n, i] W_sn[o, i] + b[o]``, ``W_sn = W / sigma``,
+    by hand with torch's training-mode semantics and autograd's backward formulas (float64).
+
+    W: (O, I), the parametrization's ``original``; b: (O,); u: (O,), v: (I,): the power-iteration
+    buffers; N: the number of input rows. ``W``, ``b`` (and the gradients ``gW``, ``gb``) are views
+    into the caller's flat parameter (gradient) buffers, given with the initial values copied in.
+    Every :meth:`forward` does one power iteration in place (``u = normalize(W v)``, then
+    ``v = normalize(W^T u)``, ``eps = 1e-12``) and ``sigma = u . (W v)``, as
+    ``torch.nn.utils.parametrizations.spectral_norm`` does in training mode.
+
+    Bit-for-bit reproduction of autograd: the reductions and BLAS products (whose summation order is
+    the library's) go through the torch kernels autograd calls; single IEEE operations (+, -, *, /,
+    max), which round the same everywhere, are done in numpy, and so are the products with one term
+    per entry when O == 1 (``W^T u``, ``u . (W v)``, ``dy W_sn``; there ``u = Wv / |Wv| = +-1``, as
+    ``sqrt(x^2) == |x|`` exactly away from under/overflow). Every array ``a`` has a torch view
+    ``t_a`` of the same memory, made once.
+    """
+
+    def __init__(self, W: np.ndarray, b: np.ndarray, gW: np.ndarray, gb: np.ndarray, u: np.ndarray,
+                 v: np.ndarray, N: int) -> None:
+        import torch
+
+        t = torch.from_numpy
+        O, I = W.shape
+        self.O = O
+        self.W, self.b, self.gW = W, b, gW
+        self.u, self.v = _aligned(O), _aligned(I)
+        self.u[:], self.v[:] = u, v
+        self.Wv, self.WTu = _aligned(O), _aligned(I)  # W v, W^T u
+        self.W_sn, self.y, self.gy = _aligned(O, I), _aligned(N, O), _aligned(N, O)
+        self.G, self.tmp = _aligned(O, I), _aligned(O, I)  # dL/dW_sn, scratch
+        self.sc = np.zeros(4)  # torch's scalar results: ||W v||, ||W^T u||, sigma, sum
+        self.t_W, self.t_b, self.t_u, self.t_v = t(W), t(b), t(self.u), t(self.v)
+        self.t_WT, self.t_gb = self.t_W.t(), t(gb).view(1, O)
+        self.t_Wv, self.t_WTu, self.t_W_sn, self.t_y = t(self.Wv), t(self.WTu), t(self.W_sn), t(self.y)
+        self.t_W_snT = self.t_W_sn.t()
+        self.t_gy, self.t_G, self.t_tmp = t(self.gy), t(self.G), t(self.tmp)
+        self.t_gyT = self.t_gy.t()
+        t_sc = t(self.sc)
+        self.t_sc0, self.t_sc1, self.t_sc2, self.t_sc3 = t_sc[0:1], t_sc[1:2], t_sc[2], t_sc[3:4].view(1, 1)
+        self.sigma = 1.0
+
+    def forward(self, t_x: Any) -> np.ndarray:
+        """``y`` (N, O) of the input ``t_x`` (N, I) (a tensor); advances u, v, sets sigma and ``W_sn``."""
+        import torch
+
+        mv, norm2, sc = torch.mv, torch.linalg.vector_norm, self.sc
+        mv(self.t_W, self.t_v, out=self.t_Wv)  # u = F.normalize(W v)
+        x = float(self.Wv[0])
+        if self.O == 1 and 1e-12 <= abs(x) < 1e150:  # ||(x,)|| = sqrt(x * x) = |x| > eps
+            self.u[0] = x / abs(x)
+            np.multiply(self.W[0], self.u[0], out=self.WTu)  # mv(W^T, u): one term per entry
+        else:
+            norm2(self.t_Wv, 2, [0], True, out=self.t_sc0)
+            np.divide(self.Wv, max(sc[0], 1e-12), out=self.u)
+            mv(self.t_WT, self.t_u, out=self.t_WTu)
+        norm2(self.t_WTu, 2, [0], True, out=self.t_sc1)  # v = F.normalize(W^T u)
+        np.divide(self.WTu, max(sc[1], 1e-12), out=self.v)
+        mv(self.t_W, self.t_v, out=self.t_Wv)
+        if self.O == 1:
+            self.sigma = float(self.u[0] * self.Wv[0])
+        else:
+            torch.vdot(self.t_u, self.t_Wv, out=self.t_sc2)
+            self.sigma = float(sc[2])
+        np.divide(self.W, self.sigma, out=self.W_sn)
+        torch.addmm(self.t_b, t_x, self.t_W_snT, out=self.t_y)  # F.linear(x, W_sn, b)
+        return self.y
+
+    def backward(self, t_x: Any, gx: np.ndarray | None, t_gx: Any | None) -> None:
+        """dL/dW into ``gW``, dL/db into ``gb`` and, if ``gx`` (N, I) is given, dL/dx into it (``t_gx``
+        its torch view), from ``gy`` = dL/dy (N, O) (to be filled first) and the input ``t_x`` (N, I)
+        of the last forward.
+
+        Autograd's formulas for addmm, ``W / sigma`` and ``sigma = vdot(u, mv(W, v))`` (u, v constants):
+        ``G = gy^T x``, ``g_sigma = sum(-G * (W_sn / sigma))``, ``dW = G / sigma + (g_sigma u) v^T``,
+        ``db = sum_n gy[n]``, ``dx = gy W_sn``."""
+        import torch
+
+        torch.sum(self.t_gy, [0], keepdim=True, out=self.t_gb)
+        torch.mm(self.t_gyT, t_x, out=self.t_G)
+        if gx is not None:
+            if self.O == 1:
+                np.multiply(self.gy, self.W_sn, out=gx)
+            else:
+                torch.mm(self.t_gy, self.t_W_sn, out=t_gx)
+        tmp = self.tmp
+        np.divide(self.W_sn, self.sigma, out=tmp)
+        np.multiply(tmp, self.G, out=tmp)
+        torch.sum(self.t_tmp, [0, 1], keepdim=True, out=self.t_sc3)
+        g_sigma = -float(self.sc[3])  # sum(-a) == -sum(a) exactly
+        np.multiply((g_sigma * self.u)[:, None], self.v[None, :], out=tmp)  # ger(g_sigma u, v)
+        np.divide(self.G, self.sigma, out=self.gW)
+        self.gW += tmp
+
+
+@contextlib.contextmanager
+def _one_torch_thread() -> Iterator[None]:
+    """Torch intra-op parallelism off for the block (restored after; process-wide while it lasts).
+
+    The W-1 products are tiny: with more threads each waits on the OpenMP pool, which on a machine
+    busy with other jobs costs milliseconds per call. One thread also fixes the summation order of
+    the BLAS products, which for some shapes depends on the thread count (e.g. ``dy^T h``, (1, 280)
+    by (280, 32)): the results are those of the torch path run with one thread (as the pipeline's
+    jobs, OMP_NUM_THREADS=1, run it)."""
+    import torch
+
+    n = torch.get_num_threads()
+    if n != 1:
+        torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        if n != 1:
+            torch.set_num_threads(n)
 
 
 def _w1_once(
@@ -191,47 +387,111 @@ def _w1_once(
     lr: float,
     norm: float,
 ) -> tuple[np.ndarray, float, float]:
-    """One W-1 generation; returns (r- (S, A), E- of the last pass, E- of the final reward)."""
+    """One W-1 generation; returns (r- (S, A), E- of the last pass, E- of the final reward).
+
+    The torch net is built for its initial draws only; the forward pass (spectral norm in training
+    mode), the gradient of ``loss = -sum_n d[n] R[n]`` and Adam are done by hand (:class:`_SNLinear`),
+    giving the numbers of :func:`_w1_once_torch` (bit for bit, with one torch thread) without the
+    per-call overhead of autograd, the parametrization and the optimizer.
+    """
     import torch
-    from torch import nn
-    from torch.nn.utils.parametrizations import spectral_norm
 
     S, A = mdp.n_states, mdp.n_actions
-    X = torch.as_tensor(_w1_inputs(mdp, action_encoding), dtype=torch.float64)
-    with torch.random.fork_rng(devices=[]):
-        torch.manual_seed(int(seed))
-        if hidden is None:
-            net = nn.Sequential(spectral_norm(nn.Linear(X.shape[1], 1).double()))
-        else:
-            net = nn.Sequential(
-                spectral_norm(nn.Linear(X.shape[1], hidden).double()),
-                nn.ReLU(),
-                spectral_norm(nn.Linear(hidden, 1).double()),
-            )
-        opt = torch.optim.Adam(net.parameters(), lr=lr, foreach=True)  # same numbers as the default, faster
+    X = np.ascontiguousarray(_w1_inputs(mdp, action_encoding), dtype=np.float64)  # (N, F), as torch.as_tensor
+    N = X.shape[0]
+    modules = [m for m in _w1_torch_net(X.shape[1], seed, hidden) if hasattr(m, "parametrizations")]
+    # (W, b, u, v) per layer: the parametrization's original weight and the power-iteration buffers
+    init = [(par.original.detach().numpy(), m.bias.detach().numpy(), par[0]._u.numpy(), par[0]._v.numpy())
+            for m in modules for par in [m.parametrizations.weight]]
+    # Flat buffers (theta: [W_0, b_0, W_1, b_1, ...], each block 64-byte aligned): Adam is elementwise,
+    # and torch's elementwise kernels give the same bits for an entry wherever it sits, so one tensor
+    # stands for the parameter list (the padding between blocks stays 0: its gradient is 0).
+    starts, pos = [], 0
+    for W0, b0, _, _ in init:
+        for arr in (W0, b0):
+            starts.append(pos)
+            pos += -(-arr.size // 8) * 8
+    theta, grad = _aligned(pos), _aligned(pos)
+    theta.fill(0.0)
+    grad.fill(0.0)
+    layers, k = [], 0
+    for W0, b0, u0, v0 in init:
+        views = []
+        for arr in (W0, b0):
+            sl = slice(starts[k], starts[k] + arr.size)
+            theta[sl] = arr.reshape(-1)
+            views += [theta[sl].reshape(arr.shape), grad[sl].reshape(arr.shape)]
+            k += 1
+        layers.append(_SNLinear(views[0], views[2], views[1], views[3], u0, v0, N))
+    del modules, init
+    t_theta, t_grad = torch.from_numpy(theta), torch.from_numpy(grad)
+    exp_avg, exp_avg_sq = torch.zeros_like(t_theta), torch.zeros_like(t_theta)  # Adam's state
+    denom = torch.empty_like(t_theta)
+    # Layer inputs: X, then the ReLU outputs h (N, hidden); gh[k]: dL/dh[k], before the ReLU mask.
+    ins = [X] + [_aligned(N, lay.W.shape[1]) for lay in layers[1:]]
+    t_ins = [torch.from_numpy(a) for a in ins]
+    gh = [None] + [_aligned(*a.shape) for a in ins[1:]]
+    t_gh = [None] + [torch.from_numpy(a) for a in gh[1:]]
+    out = layers[-1]
+    t_y0, y0, gy0 = out.t_y[:, 0], out.y[:, 0], out.gy[:, 0]  # the net's output column (net(X)[:, 0])
+    sc = np.zeros(2)  # torch's scalar results: ||y||, dL/dc
+    t_sc = torch.from_numpy(sc)
+    t_nrm, t_gc = t_sc[0], t_sc[1:2]
+    c_buf = _aligned(N)
+    t_c_buf = torch.from_numpy(c_buf)
+    n_layers = len(layers)
+    beta1, beta2, eps = 0.9, 0.999, 1e-8
 
-        def reward_t() -> torch.Tensor:
-            v = net(X)[:, 0]
-            return norm * v / torch.clamp(torch.linalg.vector_norm(v), min=1e-12)
+    def forward() -> float:
+        """Run the net (advancing the power iterations); returns ||y|| (y = ``y0``)."""
+        for k in range(n_layers):
+            y = layers[k].forward(t_ins[k])
+            if k + 1 < n_layers:
+                np.maximum(y, 0.0, out=ins[k + 1])
+        torch.linalg.vector_norm(t_y0, out=t_nrm)
+        return float(sc[0])
 
-        def to_sa(v: np.ndarray) -> np.ndarray:
-            return v.reshape(S, A) if action_encoding else np.broadcast_to(v[:, None], (S, A)).copy()
+    def reward_sa() -> np.ndarray:
+        n_y = forward()
+        return _to_sa(norm * y0 / max(n_y, 1e-12), S, A, action_encoding)
 
-        e_minus = float("nan")
+    e_minus = float("nan")
+    step = 0
+    with torch.no_grad(), _one_torch_thread():
         for _ in range(n_outer):
-            with torch.no_grad():
-                r_now = to_sa(reward_t().numpy())
-            x = _rho_opt(mdp, r_now)
+            x = _rho_opt(mdp, reward_sa())
             e_minus = _true_return(mdp, x)
             diff = x - x_star  # (S, A)
-            d = torch.as_tensor(diff.reshape(-1) if action_encoding else diff.sum(axis=1))
+            d = np.ascontiguousarray(diff.reshape(-1) if action_encoding else diff.sum(axis=1))
+            neg_d = -d  # dL/dR
             for _ in range(n_inner):
-                opt.zero_grad()
-                loss = -(d * reward_t()).sum()
-                loss.backward()
-                opt.step()
-        with torch.no_grad():
-            r_final = to_sa(reward_t().numpy())
+                n_y = forward()
+                # R = num / c, num = norm * y, c = clamp(||y||, min=1e-12), dL/dR = -d; autograd's
+                # formulas: dL/dc = sum(d * ((num / c) / c)), dL/dy = norm * (-d / c) + dL/dc * y / ||y||
+                c = max(n_y, 1e-12)
+                np.multiply(d, (norm * y0 / c) / c, out=c_buf)
+                torch.sum(t_c_buf, [0], keepdim=True, out=t_gc)
+                g_n = float(sc[1]) if n_y >= 1e-12 else 0.0  # clamp's gradient
+                np.multiply(neg_d / c, norm, out=gy0)
+                if n_y != 0.0:  # (vector_norm's gradient is 0 at 0)
+                    gy0 += g_n * (y0 / n_y)
+                for k in range(n_layers - 1, -1, -1):
+                    layers[k].backward(t_ins[k], gh[k], t_gh[k])
+                    if k > 0:  # through the ReLU whose output is ins[k]: threshold_backward
+                        g_prev = layers[k - 1].gy
+                        g_prev.fill(0.0)
+                        np.copyto(g_prev, gh[k], where=ins[k] > 0.0)
+                # torch.optim.Adam (foreach; no weight decay, not amsgrad) on the flat buffers
+                step += 1
+                bc1, bc2 = 1 - beta1 ** float(step), 1 - beta2 ** float(step)
+                exp_avg.lerp_(t_grad, 1 - beta1)
+                exp_avg_sq.mul_(beta2)
+                exp_avg_sq.addcmul_(t_grad, t_grad, value=1 - beta2)
+                torch.sqrt(exp_avg_sq, out=denom)
+                denom.div_(bc2**0.5)
+                denom.add_(eps)
+                t_theta.addcdiv_(exp_avg, denom, value=(lr / bc1) * -1)
+        r_final = reward_sa()
     e_final = _true_return(mdp, _rho_opt(mdp, r_final))
     return r_final, e_minus, e_final
 
