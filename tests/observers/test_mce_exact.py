@@ -88,3 +88,24 @@ def test_demo_mass_is_rescaled_and_deterministic() -> None:
     assert np.array_equal(a.reward, mce_exact.observe(mdp, state_occupancy=demo).reward)
     with pytest.raises(ValueError, match="params"):
         mce_exact.observe(mdp, state_occupancy=demo, lr=0.1)
+
+
+@pytest.mark.parametrize("env, seed", [("four_rooms_9x9", 11), ("frozen_lake_5x5", 3)])
+def test_compiled_hessian_equals_numpy_recursion(env, seed):
+    """The compiled forward-mode Hessian (grid worlds) against the numpy recursion, and against
+    central differences of the exact gradient."""
+    from reward_privacy import envs
+    from reward_privacy.observers.mce_exact import _dual_hessian_numpy, dual, dual_hessian
+
+    mdp = envs.make(env, seed)
+    rng = np.random.default_rng(5)
+    th, demo = rng.normal(size=mdp.n_states), rng.random(mdp.n_states)
+    f1, g1, h1 = dual_hessian(mdp, th, demo)
+    f2, g2, h2 = _dual_hessian_numpy(mdp, th, demo)
+    assert f1 == f2 and np.array_equal(g1, g2)
+    np.testing.assert_allclose(h1, h2, rtol=0, atol=1e-12 * np.abs(h2).max())
+    j, eps = int(np.argmax(demo)), 1e-5
+    e = np.zeros(mdp.n_states)
+    e[j] = eps
+    fd = (dual(mdp, th + e, demo)[1] - dual(mdp, th - e, demo)[1]) / (2 * eps)
+    np.testing.assert_allclose(h1[j], fd, rtol=0, atol=1e-6 * max(1.0, np.abs(fd).max()))

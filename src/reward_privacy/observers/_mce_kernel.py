@@ -407,3 +407,92 @@ class LearnerOccupancy:
 
 
 SparseLearnerOccupancy = LearnerOccupancy  # the earlier name
+
+
+def padded_successors(P: np.ndarray, k_min: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """``(nxt, prob)`` (S*A, K), K >= k_min: the successors of each (s, a) in increasing order, padded
+    with probability 0 pointing at sink rows S, S+1, ... (one per slot)."""
+    S, A, _ = P.shape
+    csr = sp.csr_matrix(np.asarray(P, dtype=np.float64).reshape(S * A, S))
+    csr.sort_indices()
+    K = max(int(np.diff(csr.indptr).max()), k_min)
+    nxt = np.tile(S + np.arange(K, dtype=np.int64), (S * A, 1))
+    prob = np.zeros((S * A, K))
+    for row in range(S * A):
+        lo, hi = csr.indptr[row], csr.indptr[row + 1]
+        nxt[row, : hi - lo] = csr.indices[lo:hi]
+        prob[row, : hi - lo] = csr.data[lo:hi]
+    return nxt, prob
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def hessian_kernel4(nxt, prob, pi, start, gamma):  # pragma: no cover (compiled)
+    """Exact MCE-IRL dual Hessian by forward-mode differentiation, for at most 4 successors per (s, a).
+
+    ``pi`` (H, S, A) the soft-optimal policy of theta; returns ``(D (S,), Hs (S, S))`` with
+    ``D = sum_{t<H} gamma^t d_t`` and ``Hs[s, j] = dD(s)/dtheta(j)`` (the recursions of
+    ``mce_exact.dual_hessian``, tangents ``[s, j]`` with the direction j innermost).
+    """
+    H, S, A = pi.shape
+    dV = np.zeros((H + 1, S + 4, S))  # dV[t, s, j]; t = H and the sink rows stay 0
+    dv = np.empty(S)
+    for t in range(H - 1, -1, -1):
+        dVn = dV[t + 1]
+        for s in range(S):
+            for j in range(S):
+                dv[j] = 0.0
+            for a in range(A):
+                row = s * A + a
+                j0, j1, j2, j3 = nxt[row, 0], nxt[row, 1], nxt[row, 2], nxt[row, 3]
+                p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
+                w = pi[t, s, a]
+                for j in range(S):
+                    acc = (((0.0 + p0 * dVn[j0, j]) + p1 * dVn[j1, j]) + p2 * dVn[j2, j]) + p3 * dVn[j3, j]
+                    dq = gamma * acc + (1.0 if j == s else 0.0)
+                    dv[j] += w * dq
+            for j in range(S):
+                dV[t, s, j] = dv[j]
+    d = start.copy()
+    dd = np.zeros((S, S))
+    D = np.zeros(S)
+    Hs = np.zeros((S, S))
+    ddn = np.zeros((S + 4, S))
+    dn = np.zeros(S + 4)
+    gt = 1.0
+    for t in range(H):
+        for s in range(S):
+            D[s] += gt * d[s]
+            for j in range(S):
+                Hs[s, j] += gt * dd[s, j]
+        if t + 1 < H:
+            dVn = dV[t + 1]
+            for s in range(S + 4):
+                dn[s] = 0.0
+                for j in range(S):
+                    ddn[s, j] = 0.0
+            for s in range(S):
+                ds = d[s]
+                for a in range(A):
+                    row = s * A + a
+                    j0, j1, j2, j3 = nxt[row, 0], nxt[row, 1], nxt[row, 2], nxt[row, 3]
+                    p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
+                    w = pi[t, s, a]
+                    for j in range(S):
+                        acc = (((0.0 + p0 * dVn[j0, j]) + p1 * dVn[j1, j]) + p2 * dVn[j2, j]) + p3 * dVn[j3, j]
+                        dq = gamma * acc + (1.0 if j == s else 0.0)
+                        dsa = dd[s, j] * w + ds * (w * (dq - dV[t, s, j]))
+                        ddn[j0, j] += dsa * p0
+                        ddn[j1, j] += dsa * p1
+                        ddn[j2, j] += dsa * p2
+                        ddn[j3, j] += dsa * p3
+                    x = ds * w
+                    dn[j0] += x * p0
+                    dn[j1] += x * p1
+                    dn[j2] += x * p2
+                    dn[j3] += x * p3
+            for s in range(S):
+                d[s] = dn[s]
+                for j in range(S):
+                    dd[s, j] = ddn[s, j]
+        gt *= gamma
+    return D, Hs

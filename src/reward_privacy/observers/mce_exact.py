@@ -21,6 +21,7 @@ deterministic demonstrator has none either: the iteration cap then decides (``co
 
 from __future__ import annotations
 
+import weakref
 from typing import Any
 
 import numpy as np
@@ -30,6 +31,7 @@ from threadpoolctl import threadpool_limits
 from .. import solvers
 from ..mdp import TabularMDP
 from ..rollout import Trajectories
+from ._mce_kernel import hessian_kernel4, padded_successors
 from .base import ObserverResult, check_occupancy, demo_occupancy
 
 __all__ = ["DEFAULTS", "METHODS", "dual", "dual_hessian", "fit", "observe"]
@@ -61,6 +63,20 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
     ``dd_{t+1}[j] = sum_{s,a} (dd_t[j, s] pi_t + d_t[s] dpi_t[j]) P[s, a, .]``, ``Hess = sum_{t<H} gamma^t dd_t``.
     Memory H S^2 (the dV_t) plus H S A.
     """
+    nxt, prob = _successors(mdp)
+    if nxt.shape[1] != 4:
+        return _dual_hessian_numpy(mdp, theta, demo)
+    # at most 4 successors per (s, a) (grid worlds): the compiled kernel, the same recursions (5x faster)
+    th = np.asarray(theta, dtype=np.float64)
+    vi = solvers.soft_vi(mdp, th, inverse_temperature=1.0)
+    D, Hs = hessian_kernel4(nxt, prob, np.ascontiguousarray(vi.policy), np.ascontiguousarray(mdp.start),
+                            float(mdp.gamma))
+    f = float(mdp.start @ vi.V[0] - th @ demo)
+    return f, D - demo, 0.5 * (Hs + Hs.T)
+
+
+def _dual_hessian_numpy(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """:func:`dual_hessian` in numpy (any P; dense P takes BLAS products)."""
     S, A, H, g = mdp.n_states, mdp.n_actions, int(mdp.horizon), float(mdp.gamma)
     ops = solvers.transition_ops(mdp)  # P V and X P, as CSR products where P is sparse (grid worlds)
     th = np.asarray(theta, dtype=np.float64)
@@ -93,6 +109,17 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
         gt *= g
     f = float(mdp.start @ v - th @ demo)
     return f, D - demo, 0.5 * (Hs + Hs.T)
+
+
+_SUCC: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _successors(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray]:
+    """The (cached) padded successor lists of ``mdp`` (:func:`padded_successors`)."""
+    out = _SUCC.get(mdp)
+    if out is None:
+        out = _SUCC[mdp] = padded_successors(mdp.P)
+    return out
 
 
 def _newton(mdp: TabularMDP, demo: np.ndarray, l2: float, gtol: float, max_iter: int) -> tuple[np.ndarray, int, int]:
