@@ -2,7 +2,9 @@
 
 Table 1 uses the signed Pearson and EPIC of each recovered reward. A planner whose constraint E_dp is
 below its feasible range (its anti-reward's E-, or E_hat for MEIR) is solved at the lowest feasible
-E_min instead (a less private point for MM), and the clipping is recorded in "clipped".
+E_min instead (a less private point for MM), and the clipping is recorded in "clipped". A seed that the
+authors' skip rule drops for an anti-reward (E- > E_hat, ``planners.SeedSkipped``, as in the Table 3
+runs) has no row for that planner; the reason is recorded in "skipped".
 """
 import sys
 import time
@@ -26,7 +28,7 @@ def main(sm) -> None:
     dmeta = read_json(sm.input.dqfn_meta)
     e_min = min(float(dmeta["e_dp"]), float(ref.e_star))
     rows = {"dqfn": {"occ": np.asarray(dq["state_occupancy"]), "policy_return": float(dmeta["e_dp"])}}
-    infeasible = {}
+    infeasible, skipped = {}, {}
     for row, algo in cfg["compare"].items():
         kwargs = {"ref": ref, "seed": seed}
         low = float(ref.e_hat)
@@ -41,7 +43,12 @@ def main(sm) -> None:
             infeasible[row] = (f"E_dp = {e_min:.6g} is below the planner's lowest return {low:.6g}; "
                                f"solved at E_min = {low:.6g} instead")
             print(f"[dqfn_compare] {row}: {infeasible[row]}", file=sys.stderr)
-        res = planners.plan(mdp, algo["planner"], e_min=target, **kwargs, **cfg["planning_params"])
+        try:
+            res = planners.plan(mdp, algo["planner"], e_min=target, **kwargs, **cfg["planning_params"])
+        except planners.SeedSkipped as exc:
+            skipped[row] = str(exc)
+            print(f"[dqfn_compare] {row}: skipped: {exc}", file=sys.stderr)
+            continue
         rows[row] = {"occ": np.asarray(res.state_occupancy), "policy_return": float(res.expected_return),
                      "e_min": target}
     names = list(rows)
@@ -54,7 +61,8 @@ def main(sm) -> None:
         rec = [observers.observe(cfg["observer"], mdp, state_occupancy=o, seed=seed, **cfg["observer_params"]).reward
                for o in occ]
     out = {"env": sm.wildcards.denv, "sigma": float(sm.wildcards.sigma), "seed": seed, "e_min": e_min,
-           "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "clipped": infeasible, "rows": {}}
+           "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "clipped": infeasible, "skipped": skipped,
+           "rows": {}}
     for n, r in zip(names, rec, strict=True):
         s = metrics.score(mdp, r)
         out["rows"][n] = {**{k: float(v) for k, v in s.items()}, "policy_return": rows[n]["policy_return"]}
