@@ -49,7 +49,10 @@ algorithms:
 # (null: the observer is given the true state occupancy). params go to observers.observe(**params).
 observers:
   mce_paper: {n_demos: null, params: {lr: 0.01, max_iter: 1000, linf_eps: 0.001, grad_l2_eps: 0.0001, hidden: 256, features: rbf50}}
-  mce_exact: {n_demos: null, params: {gtol: 1.0e-9, max_iter: 20000, l2: 0.0}}
+  # mce_exact: a budget of 30 damped-Newton steps (each one exact Hessian): fits with no finite optimum
+  # (unvisited states, near-deterministic demonstrators) only drift further after that, at ~1 s a step on
+  # Four Rooms 9x9 with backtracking; diagnostics record which fits converged.
+  mce_exact: {n_demos: null, params: {gtol: 1.0e-9, max_iter: 30, l2: 0.0}}
   irl_max: {n_demos: null, params: {irl: mce_paper, percentile: 70.0, renormalise: true, lr: 0.01, max_iter: 1000, linf_eps: 0.001, grad_l2_eps: 0.0001, hidden: 256, features: rbf50}}
   irl_random: {n_demos: null, params: {irl: mce_paper, percentile: 70.0, renormalise: true, lr: 0.01, max_iter: 1000, linf_eps: 0.001, grad_l2_eps: 0.0001, hidden: 256, features: rbf50}}
   iq_learn: {n_demos: 10, params: {alpha: 0.05, lr: 0.0001, batch_size: 64, n_updates: 4688, model: mlp, features: rbf50}}
