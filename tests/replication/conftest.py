@@ -1,17 +1,5 @@
-"""Until the paper profile's tables are committed, the replication suite has nothing to read.
+"""The replication suite reads the committed tables of the paper profile (paper_tables/*.csv).
 
-Once ``paper_tables/table3_vs_meir.csv`` exists, every published cell is collected and a missing or
-out-of-tolerance cell FAILS (see test_replication.py); before that, the suite is not collected and
-pytest's header says so (so `make test` on a tree without a full run stays meaningful).
+Every published cell is collected; a missing table or an out-of-tolerance cell FAILS (test_replication.py).
+Known, documented misses are strict xfails (known_deviations.yaml, paper_tables/DEVIATIONS.md).
 """
-
-from pathlib import Path
-
-_TABLES = Path(__file__).resolve().parents[2] / "paper_tables"
-collect_ignore = [] if (_TABLES / "table3_vs_meir.csv").exists() else ["test_replication.py"]
-
-
-def pytest_report_header(config):
-    if collect_ignore:
-        return "replication: paper_tables/*.csv not committed yet; golden-number tests not collected"
-    return None

@@ -68,9 +68,9 @@ def test_committed_runs_rerun_from_scratch(tmp_path: Path) -> None:
     path = tmp_path / "sample.yaml"
     path.write_text(yaml.safe_dump(cfg))
     snakemake = str(Path(sys.executable).with_name("snakemake"))
-    res = subprocess.run([snakemake, "--snakefile", str(REPO / "Snakefile"), "--cores", "2", "--configfile",
-                          str(path), "--directory", str(tmp_path), "--quiet", "rules",
-                          "results/aggregate/mce_runs.csv"], capture_output=True, text=True, timeout=900)
+    res = subprocess.run([snakemake, "results/aggregate/mce_runs.csv", "--snakefile", str(REPO / "Snakefile"),
+                          "--cores", "2", "--configfile", str(path), "--directory", str(tmp_path), "--quiet",
+                          "rules"], capture_output=True, text=True, timeout=900)
     assert res.returncode == 0, res.stderr[-3000:]
     fresh = pd.read_csv(tmp_path / "results" / "aggregate" / "mce_runs.csv", keep_default_na=False, na_values=[""])
     keys = ["env", "algorithm", "observer", "seed", "r", "metric"]
