@@ -175,6 +175,37 @@ def _occupancy_kernel(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # prag
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
+def _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn):  # pragma: no cover (compiled)
+    """One soft-VI step after ``Q[t]`` is in ``q`` (S, A, B): ``q <- pi_t`` in place and
+    ``Vn[s, b] <- logsumexp_a q`` for s < S (``xs``, ``mxs``, ``zs``, ``lz``, ``ib``, ``ib_s`` scratch)."""
+    S, A, B = q.shape
+    for s in range(S):
+        for b in range(B):
+            mxs[s, b] = -np.inf
+        for a in range(A):
+            for b in range(B):
+                mxs[s, b] = max(mxs[s, b], q[s, a, b])
+        for a in range(A):
+            for b in range(B):
+                xs[s, a, b] = q[s, a, b] - mxs[s, b]
+    # one vectorised pass per step (into another array: in place, the compiler's alias check fails)
+    _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B), ib)
+    for s in range(S):
+        for b in range(B):
+            zs[s, b] = 0.0
+        for a in range(A):
+            for b in range(B):
+                zs[s, b] += q[s, a, b]
+        for a in range(A):
+            for b in range(B):
+                q[s, a, b] /= zs[s, b]
+    _log_1_to_a(zs.reshape(S * B), lz, ib_s)
+    for s in range(S):
+        for b in range(B):
+            Vn[s, b] = mxs[s, b] + lz[s * B + b]
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
 def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pragma: no cover (compiled)
     """:func:`_occupancy_kernel` for at most 4 successors per (s, a) (``nxt``, ``prob`` padded to 4).
 
@@ -183,8 +214,6 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
     """
     S, B = r.shape
     Vn = np.zeros((S + 4, B))  # rows S..S+3: the padding's sinks (0, never read with weight != 0)
-    mx = np.empty(B)
-    z = np.empty(B)
     zs = np.empty((S, B))
     mxs = np.empty((S, B))
     lz = np.empty(S * B)
@@ -206,33 +235,7 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
                     for b in range(B):
                         acc = (((0.0 + p0 * Vn[j0, b]) + p1 * Vn[j1, b]) + p2 * Vn[j2, b]) + p3 * Vn[j3, b]
                         q[s, a, b] = r[s, b] + gamma * acc
-            for b in range(B):
-                mx[b] = -np.inf
-            for a in range(A):
-                for b in range(B):
-                    mx[b] = max(mx[b], q[s, a, b])
-            for a in range(A):
-                for b in range(B):
-                    xs[s, a, b] = q[s, a, b] - mx[b]
-            for b in range(B):
-                mxs[s, b] = mx[b]
-        # one vectorised pass per step (into another array: in place, the compiler's alias check fails)
-        _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B), ib)
-        for s in range(S):
-            for b in range(B):
-                z[b] = 0.0
-            for a in range(A):
-                for b in range(B):
-                    z[b] += q[s, a, b]
-            for a in range(A):
-                for b in range(B):
-                    q[s, a, b] /= z[b]
-            for b in range(B):
-                zs[s, b] = z[b]
-        _log_1_to_a(zs.reshape(S * B), lz, ib_s)
-        for s in range(S):
-            for b in range(B):
-                Vn[s, b] = mxs[s, b] + lz[s * B + b]
+        _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn)
     d = np.empty((S, B))
     dn = np.empty((S + 4, B))  # rows S..S+3: the padding's sinks
     for s in range(S):
@@ -269,8 +272,6 @@ def _occupancy_kernel_dense(Pf, PfT, r, start, gamma, H, terms, A, pi, out):  # 
     are BLAS matrix products over all runs at once, the rest the same passes."""
     S, B = r.shape
     Vn = np.zeros((S, B))
-    mx = np.empty(B)
-    z = np.empty(B)
     zs = np.empty((S, B))
     mxs = np.empty((S, B))
     lz = np.empty(S * B)
@@ -288,32 +289,7 @@ def _occupancy_kernel_dense(Pf, PfT, r, start, gamma, H, terms, A, pi, out):  # 
                 row = s * A + a
                 for b in range(B):
                     q[s, a, b] = r[s, b] + gamma * pv[row, b]
-            for b in range(B):
-                mx[b] = -np.inf
-            for a in range(A):
-                for b in range(B):
-                    mx[b] = max(mx[b], q[s, a, b])
-            for a in range(A):
-                for b in range(B):
-                    xs[s, a, b] = q[s, a, b] - mx[b]
-            for b in range(B):
-                mxs[s, b] = mx[b]
-        _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B), ib)
-        for s in range(S):
-            for b in range(B):
-                z[b] = 0.0
-            for a in range(A):
-                for b in range(B):
-                    z[b] += q[s, a, b]
-            for a in range(A):
-                for b in range(B):
-                    q[s, a, b] /= z[b]
-            for b in range(B):
-                zs[s, b] = z[b]
-        _log_1_to_a(zs.reshape(S * B), lz, ib_s)
-        for s in range(S):
-            for b in range(B):
-                Vn[s, b] = mxs[s, b] + lz[s * B + b]
+        _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn)
     d = np.empty((S, B))
     x = np.empty((S * A, B))
     for s in range(S):
