@@ -16,6 +16,15 @@ grid:
   fractions: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
   min_fraction: 0.1
 
+# Protocol switches: each place where the library's choice differs from the authors' code and moves a
+# printed cell. The paper profile takes the authors' value (the printed numbers come from it); the
+# alternative (the library's) and its measured effect are in paper_tables/PROTOCOL.md.
+protocol:
+  kl_skip_check: rho_star        # authors: -log(rho* + 1e-8) | pi_star: the anti-reward's own E-
+  dqfn_tau_kl_skip: none         # authors: Det_KL has no check | e_hat: skip when E- > E_hat
+  dqfn_four_rooms_doors: random  # authors' dp_eval: n_doors = randint(1, m) under the seed | half: m // 2
+  meir_r0: uniform               # authors: the uniform policy for r < 0.1 | search: bisection
+
 # Private planners. Keys are the wildcards {algo}. planner in meir | mm | mmbe | mm_mix.
 # grid_baseline: e_hat (the paper's grid) or e_minus (IRL^max / IRL^random runs: E_hat := E-).
 planning:

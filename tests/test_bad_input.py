@@ -133,7 +133,7 @@ def fl_mdp(tmp_path_factory) -> Path:
 
 PLAN_ROWS = [
     ("E_min above E*", ["--planner", "mm", "--anti-reward", "tau_kl", "--e-min", "1e6"], "feasible"),
-    ("E_min below E-", ["--planner", "mm", "--anti-reward", "tau_kl", "--e-min=-1e6"], "feasible"),
+    ("E_min not finite", ["--planner", "mm", "--anti-reward", "tau_kl", "--e-min=nan"], "finite"),
     ("negative beta", ["--planner", "mmbe", "--anti-reward", "tau_kl", "--fraction", "0.5", "--beta=-1"], "beta"),
     ("zero modes", ["--planner", "mm_mix", "--anti-reward", "w1_linear", "--fraction", "0.5", "--modes", "0"],
      "modes"),

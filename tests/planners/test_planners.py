@@ -241,8 +241,8 @@ def test_feasible_range_errors(base):
     mdp, ref, anti = base
     with pytest.raises(ValueError, match="feasible range"):
         planners.plan(mdp, "mm", e_min=ref.e_star + 1.0, ref=ref, anti_reward=anti)
-    with pytest.raises(ValueError, match="feasible range"):
-        planners.plan(mdp, "mm", e_min=anti.e_minus - 1.0, ref=ref, anti_reward=anti)
+    with pytest.raises(ValueError, match="not finite"):
+        planners.plan(mdp, "mm", e_min=float("nan"), ref=ref, anti_reward=anti)
     with pytest.raises(ValueError, match="beta"):
         planners.plan(mdp, "mmbe", e_min=ref.e_hat, ref=ref, anti_reward=anti)
     with pytest.raises(ValueError, match="planner"):
@@ -258,7 +258,12 @@ def test_seed_skipped_names_seed_and_values(base):
 
 def test_reference_quantities(base):
     mdp, ref, _ = base
-    assert ref.e_star == pytest.approx(solvers.optimal_return(mdp))
+    # E*: its own policy's return by backward evaluation (not the occupancy), within the entropy bound of
+    # the hard-VI optimum: J_hard - log(A)/250 * sum_t gamma^t <= E* <= J_hard.
+    assert ref.e_star == pytest.approx(float(mdp.start @ solvers.policy_evaluation(mdp, ref.pi_star)[0]), abs=1e-10)
+    e_hard = float(mdp.start @ solvers.hard_vi(mdp).V[0])
+    bound = np.log(mdp.n_actions) / 250.0 * solvers.total_mass(mdp.gamma, mdp.horizon)
+    assert e_hard - bound <= ref.e_star <= e_hard + 1e-12
     assert ref.e_hat == pytest.approx(solvers.baseline_return(mdp))
     np.testing.assert_allclose(ref.pi_stoch.sum(-1), 1.0)
     assert ref.rho_stoch_sa.sum() == pytest.approx(solvers.total_mass(mdp.gamma, mdp.horizon))
@@ -284,13 +289,75 @@ def test_cli_plan_writes_fields(tmp_path, base):
                  "--e-min", "1e6", "--seed", "0", "--out", str(out)]) == 2
 
 
-@pytest.mark.parametrize("density", [1.0, 0.15])
-def test_fast_batched_solver_equals_solvers(density):
+def _loop_soft_vi_occupancy(P, R, gamma: float, H: int, start, beta: float):
+    """Reference in plain loops: for rewards R[b][s][a], the finite-horizon soft Bellman backup
+    Q_t(s, a) = beta R(s, a) + gamma sum_s2 P(s, a, s2) V_{t+1}(s2) (V_H = 0), V_t = log sum_a exp Q_t,
+    pi_t = exp(Q_t - V_t), then the forward recursion rho(s, a) = sum_t gamma^t d_t(s) pi_t(a|s),
+    d_{t+1}(s2) = sum_{s,a} d_t(s) pi_t(a|s) P(s, a, s2), d_0 = start. Returns lists pi[b][t][s][a], rho[b][s][a]."""
+    import math
+
+    S, A = len(P), len(P[0])
+    pis, rhos = [], []
+    for Rb in R:
+        pi = [[[0.0] * A for _ in range(S)] for _ in range(H)]
+        V_next = [0.0] * S
+        for t in range(H - 1, -1, -1):
+            V = [0.0] * S
+            for s in range(S):
+                q = []
+                for a in range(A):
+                    cont = sum(P[s][a][s2] * V_next[s2] for s2 in range(S)) if t < H - 1 else 0.0
+                    q.append(beta * Rb[s][a] + gamma * cont)
+                m = max(q)
+                z = [math.exp(x - m) for x in q]
+                V[s] = m + math.log(sum(z))
+                for a in range(A):
+                    pi[t][s][a] = z[a] / sum(z)
+            V_next = V
+        rho = [[0.0] * A for _ in range(S)]
+        d = list(start)
+        for t in range(H):
+            d2 = [0.0] * S
+            for s in range(S):
+                for a in range(A):
+                    x = d[s] * pi[t][s][a]
+                    rho[s][a] += gamma**t * x
+                    for s2 in range(S):
+                        d2[s2] += x * P[s][a][s2]
+            d = d2
+        pis.append(pi)
+        rhos.append(rho)
+    return pis, rhos
+
+
+def _check_against_loops(mdp, rew: np.ndarray, beta: float) -> None:
     from reward_privacy.planners._fast import soft_vi_occupancy
 
-    mdp = random_tabular_mdp(np.random.default_rng(9), n_states=10, n_actions=3, horizon=20, density=density)
-    rew = np.random.default_rng(1).normal(size=(4, 10, 3))
-    pi, rho = soft_vi_occupancy(mdp, rew, 250.0)
-    ref_pi = solvers.soft_vi(mdp, rew, inverse_temperature=250.0).policy
-    np.testing.assert_allclose(pi, ref_pi, atol=1e-10)
-    np.testing.assert_allclose(rho, solvers.occupancy(mdp, ref_pi, stationary=False).state_action, atol=1e-10)
+    pi, rho = soft_vi_occupancy(mdp, rew, beta)
+    ref_pi, ref_rho = _loop_soft_vi_occupancy(mdp.P.tolist(), rew.tolist(), float(mdp.gamma), int(mdp.horizon),
+                                              mdp.start.tolist(), beta)
+    assert pi.shape == (rew.shape[0], mdp.horizon, mdp.n_states, mdp.n_actions) and rho.shape == rew.shape
+    np.testing.assert_allclose(pi, np.array(ref_pi), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(rho, np.array(ref_rho), rtol=0, atol=1e-9 * max(1.0, float(mdp.horizon)))
+
+
+@settings(max_examples=60, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31 - 1), S=st.integers(1, 5), A=st.integers(1, 3), H=st.integers(1, 6),
+       b=st.integers(1, 3), gamma=st.sampled_from([0.5, 0.9, 1.0]), density=st.sampled_from([1.0, 0.3]),
+       beta=st.sampled_from([0.5, 1.0, 250.0]))
+def test_fast_batched_solver_matches_loop_reference(seed, S, A, H, b, gamma, density, beta):
+    """soft_vi_occupancy against a loop implementation of the soft backup and the occupancy recursion,
+    on random MDPs with a random start distribution and batches of random (S, A) rewards."""
+    rng = np.random.default_rng(seed)
+    mdp = random_tabular_mdp(rng, n_states=S, n_actions=A, horizon=H, gamma=gamma, density=density)
+    mdp = mdp.replace(start=rng.dirichlet(np.ones(S)))
+    _check_against_loops(mdp, rng.normal(size=(b, S, A)), beta)
+
+
+def test_fast_batched_solver_matches_loop_reference_sparse():
+    """The CSR path (sparse P, as on the grids) against the same loop reference."""
+    mdp = random_tabular_mdp(np.random.default_rng(9), n_states=12, n_actions=3, horizon=8, density=0.1)
+    assert solvers.transition_ops(mdp).sparse
+    _check_against_loops(mdp, np.random.default_rng(1).normal(size=(3, 12, 3)), 250.0)
+    _check_against_loops(mdp, np.random.default_rng(2).normal(size=(2, 12, 3)), 1.0)

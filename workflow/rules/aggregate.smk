@@ -27,6 +27,7 @@ rule aggregate_dqfn:
         runs="results/aggregate/dqfn_runs.csv",
         summary="results/aggregate/dqfn_summary.csv",
         curve="results/aggregate/dqfn_noise_curve.csv",
+        noise_runs="results/aggregate/dqfn_noise_runs.csv",
     log:
         "logs/aggregate/dqfn.log",
     benchmark:

@@ -22,6 +22,26 @@ def _check_env_names():
 
 _check_env_names()
 
+PROTOCOL = {"kl_skip_check": "pi_star", "dqfn_tau_kl_skip": "e_hat", "dqfn_four_rooms_doors": "half",
+            "meir_r0": "search", **config.get("protocol", {})}
+
+
+def _dqfn_instances():
+    """Table-1 env key -> env instance key, after the door-count switch: with ``random`` a Four Rooms
+    instance is replaced by a derived one (key suffix ``_dp``) built with ``n_doors="random"``."""
+    out = {}
+    for denv, inst in config["dqfn"]["envs"].items():
+        spec = config["envs"][inst]
+        if PROTOCOL["dqfn_four_rooms_doors"] == "random" and spec["make"].startswith("four_rooms"):
+            key = f"{inst}_dp"
+            config["envs"].setdefault(key, {"make": spec["make"],
+                                            "params": {**spec.get("params", {}), "n_doors": "random"}})
+            inst = key
+        out[denv] = inst
+    return out
+
+
+DQFN_INSTANCES = _dqfn_instances()
 REPO = Path(workflow.basedir)
 PYTHON = sys.executable  # the locked environment's interpreter (jupytext, nbconvert)
 SRC = REPO / "src" / "reward_privacy"
@@ -99,6 +119,7 @@ def plan_params(wildcards):
         "fractions": list(config["grid"]["fractions"]),
         "method": config["planning"]["method"],
         "planning_params": dict(config["planning"].get("params", {})),
+        "protocol": dict(PROTOCOL),
     }
 
 
@@ -117,14 +138,15 @@ def dqfn_sigmas():
 def dqfn_params(wildcards):
     d = config["dqfn"]
     return {"params": dict(d["params"]), "sigmas": [float(s) for s in dqfn_sigmas()],
-            "env_instance": d["envs"][wildcards.denv]}
+            "env_instance": DQFN_INSTANCES[wildcards.denv]}
 
 
 def dqfn_compare_params(wildcards):
     d = config["dqfn"]
     return {"compare": {row: {"key": k, **config["algorithms"][k]} for row, k in d["compare"].items()},
             "observer": d["observer"], "observer_params": dict(config["observers"][d["observer"]].get("params", {})),
-            "method": config["planning"]["method"], "planning_params": dict(config["planning"].get("params", {}))}
+            "method": config["planning"]["method"], "planning_params": dict(config["planning"].get("params", {})),
+            "protocol": dict(PROTOCOL)}
 
 
 def aggregate_params(wildcards):
@@ -205,7 +227,7 @@ def dqfn_aggregate_inputs(wildcards):
 def fig3_inputs(wildcards):
     f = config["figures"]["fig3"]
     return {"occ": f"results/dqfn_compare/{f['env']}/sigma_{sigma_str(f['sigma'])}/seed_{f['seed']}.npz",
-            "mdp": f"results/mdps/{config['dqfn']['envs'][f['env']]}/seed_{f['seed']}.npz"}
+            "mdp": f"results/mdps/{DQFN_INSTANCES[f['env']]}/seed_{f['seed']}.npz"}
 
 
 def modes_inputs(wildcards):
@@ -221,8 +243,8 @@ def table_inputs(wildcards):
 
 
 def dqfn_mdp(wildcards):
-    return {"mdp": f"results/mdps/{config['dqfn']['envs'][wildcards.denv]}/seed_{wildcards.seed}.npz",
-            "ref": f"results/mdps/{config['dqfn']['envs'][wildcards.denv]}/seed_{wildcards.seed}_ref.npz"}
+    return {"mdp": f"results/mdps/{DQFN_INSTANCES[wildcards.denv]}/seed_{wildcards.seed}.npz",
+            "ref": f"results/mdps/{DQFN_INSTANCES[wildcards.denv]}/seed_{wildcards.seed}_ref.npz"}
 
 
 def curves_csv(*experiments):
@@ -256,5 +278,10 @@ def all_summaries():
 def get_paper_targets():
     """Everything `snakemake` builds by default: tables, figures, claims, provenance, reports."""
     return [*table_files(), *figure_files(), "paper_tables/claims.md", "paper_tables/PROVENANCE.md",
-            "paper_tables/runs_mce.csv", "paper_tables/runs_anti_rewards.csv",
-            *[f"results/reports/{r}.html" for r in REPORTS]]
+            *committed_run_files(), *[f"results/reports/{r}.html" for r in REPORTS]]
+
+
+def committed_run_files():
+    """paper_tables/runs_<name>.csv for the experiments of this profile that are committed (and DQFN's)."""
+    names = [x for x in ("mce", "anti_rewards", "strength") if x in EXPERIMENTS] + ["dqfn"]
+    return [f"paper_tables/runs_{n}.csv" for n in names]

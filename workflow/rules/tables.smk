@@ -89,14 +89,15 @@ rule provenance:
 
 
 rule committed_runs:
-    """Per-run values behind Tables 3 and 4, kept next to the tables (the honesty test reruns a sample)."""
+    """Per-run values behind the tables and the observer-strength study, kept next to the tables (the
+    honesty test reruns a sample; DEVIATIONS.md and PROTOCOL.md cite them)."""
     input:
-        mce="results/aggregate/mce_runs.csv",
-        anti="results/aggregate/anti_rewards_runs.csv",
+        "results/aggregate/{name}_runs.csv",
     output:
-        mce="paper_tables/runs_mce.csv",
-        anti="paper_tables/runs_anti_rewards.csv",
+        "paper_tables/runs_{name}.csv",
+    wildcard_constraints:
+        name="mce|anti_rewards|strength|dqfn",
     log:
-        "logs/tables/committed_runs.log",
+        "logs/tables/committed_runs_{name}.log",
     shell:
-        "(cp {input.mce:q} {output.mce:q} && cp {input.anti:q} {output.anti:q}) > {log} 2>&1"
+        "cp {input:q} {output:q} > {log} 2>&1"

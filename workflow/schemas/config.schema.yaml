@@ -33,8 +33,24 @@ properties:
     additionalProperties: false
     required: [method]
     properties:
-      method: {type: string, enum: [bisection, lp, primal_dual], default: bisection, description: how MM's lambda is found}
+      method: {type: string, enum: [bisection, lp, primal_dual, exact], default: bisection, description: how MM's lambda is found}
       params: {$ref: "#/$defs/params"}
+  protocol:
+    description: >-
+      protocol switches where this library's choice differs from the authors' code and moves a printed cell
+      (first value of each enum = the authors', the paper profile; second = the library's correction)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      kl_skip_check: {type: string, enum: [rho_star, pi_star], default: pi_star,
+                      description: "E- the tau-KL seed-skip check compares with E_hat: -log(rho*+1e-8) (authors) or the anti-reward's own"}
+      dqfn_tau_kl_skip: {type: string, enum: [none, e_hat], default: e_hat,
+                         description: "DQFN comparison: no seed-skip check for tau-KL (authors' Det_KL) or the E- > E_hat check"}
+      dqfn_four_rooms_doors: {type: string, enum: [random, half], default: half,
+                              description: "DQFN Four Rooms door count: randint(1, m) under the seed (authors' dp_eval) or m // 2"}
+      meir_r0: {type: string, enum: [uniform, search], default: search,
+                description: "MEIR below r = 0.1: the uniform policy (authors) or the bisection (meets E_min where E_hat > uniform return)"}
   algorithms:
     description: private planners, key -> planners.plan settings
     type: object

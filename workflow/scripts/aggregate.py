@@ -15,7 +15,8 @@ import pandas as pd  # noqa: E402
 from reward_privacy.io_utils import read_json, write_csv  # noqa: E402
 from reward_privacy.stats import bootstrap_ci  # noqa: E402
 
-POLICY_METRICS = ("policy_return", "entropy", "lam")
+POLICY_METRICS = ("policy_return", "entropy", "lam", "constraint_slack", "constraint_slack_norm", "exact_gap",
+                  "exact_gap_norm", "modes_min_slack")
 KEYS = ["env", "algorithm", "observer"]
 
 
@@ -24,7 +25,8 @@ def run_rows(cfg):
     for env, seed, algo, obs in cfg["runs"]:
         if obs is None:
             meta = read_json(f"results/policies/{env}/{algo}/seed_{seed}.json")
-            points = [] if meta["skipped"] else [{k: p[k] for k in ("r", *POLICY_METRICS)} for p in meta["points"]]
+            points = [] if meta["skipped"] else [{k: p[k] for k in ("r", *POLICY_METRICS) if k in p}
+                                                 for p in meta["points"]]
         else:
             meta = read_json(f"results/observed/{env}/{algo}/{obs}/seed_{seed}.json")
             points = meta["runs"]
@@ -34,7 +36,7 @@ def run_rows(cfg):
             continue
         for p in points:
             for metric, value in p.items():
-                if metric != "r" and metric not in ("e_min", "policy_return_raw"):
+                if metric != "r" and metric not in ("e_min", "policy_return_raw") and value is not None:
                     rows.append({"env": env, "algorithm": algo, "observer": obs or "", "seed": seed,
                                  "r": round(float(p["r"]), 6), "metric": metric, "value": value})
     return pd.DataFrame(rows, columns=["env", "algorithm", "observer", "seed", "r", "metric", "value"]), skipped

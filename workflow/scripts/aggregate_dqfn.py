@@ -20,8 +20,11 @@ def main(sm) -> None:
             for metric in ("pearson", "pearson_abs", "epic", "rollout_unclipped", "policy_return"):
                 rows.append({"env": d["env"], "algorithm": algo, "seed": d["seed"], "sigma": d["sigma"],
                              "metric": metric, "value": vals[metric]})
-        for algo, reason in d["clipped"].items():
-            print(f"[aggregate_dqfn] clipped: {d['env']} sigma {d['sigma']} seed {d['seed']} {algo}: {reason}",
+            if algo in d.get("would_skip", {}):  # 1: the E- > E_hat check would drop this (seed, sigma)
+                rows.append({"env": d["env"], "algorithm": algo, "seed": d["seed"], "sigma": d["sigma"],
+                             "metric": "would_skip", "value": float(d["would_skip"][algo])})
+        for algo, reason in {**d.get("clipped", {}), **d.get("slack", {})}.items():
+            print(f"[aggregate_dqfn] slack: {d['env']} sigma {d['sigma']} seed {d['seed']} {algo}: {reason}",
                   file=sys.stderr)
     df = pd.DataFrame(rows, columns=["env", "algorithm", "seed", "sigma", "metric", "value"])
     df = df.sort_values(["env", "algorithm", "seed", "sigma", "metric"], kind="stable")
@@ -37,8 +40,13 @@ def main(sm) -> None:
     curve = []
     metas = [read_json(p) for p in sm.input.fig2]
     by_sigma = {}
+    noise_runs = []
     for m in metas:
         by_sigma.setdefault((m["env"], float(m["sigma"])), []).append(float(m["return_norm"]))
+        noise_runs.append({"env": m["env"], "sigma": float(m["sigma"]), "seed": int(m["seed"]),
+                           "return_norm": float(m["return_norm"])})
+    write_csv(sm.output.noise_runs, pd.DataFrame(noise_runs, columns=["env", "sigma", "seed", "return_norm"])
+              .sort_values(["env", "sigma", "seed"], kind="stable"))
     for (env, sigma), v in sorted(by_sigma.items()):
         ci = bootstrap_ci(np.asarray(v), n_boot=b["n_boot"], confidence=b["confidence"], seed=b["seed"])
         curve.append({"env": env, "sigma": sigma, "mean": ci.mean, "ci_low": ci.low, "ci_high": ci.high,

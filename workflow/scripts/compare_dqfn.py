@@ -1,10 +1,12 @@
 """Rule dqfn_compare: MM (tau-KL, rho W-1 NN) and MEIR at E_min = E_dp; MCE-IRL on all of them and DQFN.
 
-Table 1 uses the signed Pearson and EPIC of each recovered reward. A planner whose constraint E_dp is
-below its feasible range (its anti-reward's E-, or E_hat for MEIR) is solved at the lowest feasible
-E_min instead (a less private point for MM), and the clipping is recorded in "clipped". A seed that the
-authors' skip rule drops for an anti-reward (E- > E_hat, ``planners.SeedSkipped``, as in the Table 3
-runs) has no row for that planner; the reason is recorded in "skipped".
+Table 1 uses the signed Pearson and EPIC of each recovered reward. Every planner is solved at E_min = E_dp
+(capped at E*): below an anti-reward's own E- the constraint is slack and MM returns the anti-reward's
+optimum (lambda -> 0, as the authors' bisection), recorded in "slack". Protocol switch
+``dqfn_tau_kl_skip``: ``none`` (the authors' Det_KL has no seed-skip check) or ``e_hat`` (skip a seed
+whose tau-KL E- exceeds E_hat, as the Table 3 runs); the W-1 NN anti-reward keeps its E- <= E_hat
+check. A skipped planner has no row; the reason is recorded in "skipped", and "would_skip" records,
+per anti-reward row, whether the E- > E_hat check would have dropped it (PROTOCOL.md's measurement).
 """
 import sys
 import time
@@ -28,21 +30,22 @@ def main(sm) -> None:
     dmeta = read_json(sm.input.dqfn_meta)
     e_min = min(float(dmeta["e_dp"]), float(ref.e_star))
     rows = {"dqfn": {"occ": np.asarray(dq["state_occupancy"]), "policy_return": float(dmeta["e_dp"])}}
-    infeasible, skipped = {}, {}
+    slack, skipped, would_skip = {}, {}, {}
     for row, algo in cfg["compare"].items():
         kwargs = {"ref": ref, "seed": seed}
-        low = float(ref.e_hat)
         if algo.get("anti_reward"):
             anti = anti_rewards.make(algo["anti_reward"], mdp, ref, rng=np.random.default_rng(seed),
                                      **algo.get("anti_reward_params", {}))
-            kwargs.update(anti_reward=anti, method=cfg["method"])
-            low = float(anti.e_minus)
+            check = "pi_star"
+            if anti.name == "tau_kl" and cfg["protocol"]["dqfn_tau_kl_skip"] == "none":
+                check = "none"
+            kwargs.update(anti_reward=anti, method=cfg["method"], skip_check=check)
+            would_skip[row] = bool(float(anti.e_minus) > float(ref.e_hat))
+            if e_min < float(anti.e_minus):
+                slack[row] = (f"E_dp = {e_min:.6g} is below the anti-reward's E- = {float(anti.e_minus):.6g}: "
+                              "the constraint is slack (lambda -> 0)")
+                print(f"[dqfn_compare] {row}: {slack[row]}", file=sys.stderr)
         target = e_min
-        if e_min < low:  # below what this planner can reach: solve at its lowest feasible return (recorded)
-            target = low
-            infeasible[row] = (f"E_dp = {e_min:.6g} is below the planner's lowest return {low:.6g}; "
-                               f"solved at E_min = {low:.6g} instead")
-            print(f"[dqfn_compare] {row}: {infeasible[row]}", file=sys.stderr)
         try:
             res = planners.plan(mdp, algo["planner"], e_min=target, **kwargs, **cfg["planning_params"])
         except planners.SeedSkipped as exc:
@@ -61,7 +64,8 @@ def main(sm) -> None:
         rec = [observers.observe(cfg["observer"], mdp, state_occupancy=o, seed=seed, **cfg["observer_params"]).reward
                for o in occ]
     out = {"env": sm.wildcards.denv, "sigma": float(sm.wildcards.sigma), "seed": seed, "e_min": e_min,
-           "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "clipped": infeasible, "skipped": skipped,
+           "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "clipped": {}, "slack": slack, "skipped": skipped,
+           "would_skip": would_skip, "protocol": cfg["protocol"],
            "rows": {}}
     for n, r in zip(names, rec, strict=True):
         s = metrics.score(mdp, r)

@@ -1,7 +1,10 @@
 """Rule plan: solve every constraint point of one (env, seed, algorithm) at once (planners.plan_grid).
 
-A seed whose anti-reward fails the paper's check (E- > E_hat, planners.SeedSkipped) is not silent: the
-JSON marker records skipped=true and the reason, and downstream rules carry it to the tables.
+A seed whose anti-reward fails the skip check (E- > E_hat, planners.SeedSkipped; which E- is the
+protocol switch ``kl_skip_check``) is not silent: the JSON marker records skipped=true and the reason, and
+downstream rules carry it to the tables. Protocol switch ``meir_r0``: ``uniform`` gives MEIR the uniform
+policy for r < 0.1 (the authors'). Each point records the plan's diagnostics (lambda, constraint slack,
+the exact MM optimum and the gap to it, E- as checked and the anti-reward's own E-).
 """
 import sys
 import time
@@ -34,6 +37,19 @@ def skip(sm, meta: dict, exc: Exception) -> None:
     write_json(sm.output.meta, meta)
 
 
+PLAN_METRICS = ("objective", "exact_objective", "exact_gap", "exact_gap_norm", "below_e_minus", "modes_min_slack")
+
+
+def plan_metrics(res, span: float, meta: dict) -> dict:
+    """Per-point numbers that go into the runs tables: slack (raw and / (E* - base)), E-, exact gap."""
+    d = res.diagnostics
+    slack = float(d.get("constraint_slack", float(res.expected_return) - float(res.e_min)))
+    out = {"constraint_slack": slack, "constraint_slack_norm": slack / span,
+           "e_minus": float(meta.get("e_minus", float("nan"))), "e_minus_pi": float(meta.get("e_minus_pi", float("nan")))}
+    out.update({k: float(d[k]) if k in d else float("nan") for k in PLAN_METRICS})
+    return out
+
+
 def main(sm) -> None:
     cfg = sm.params.cfg
     algo = cfg["algorithm"]
@@ -43,20 +59,26 @@ def main(sm) -> None:
     mdp = TabularMDP.load(sm.input.mdp)
     ref = load_dataclass(sm.input.ref, planners.Reference)
     fractions = np.asarray(cfg["fractions"], dtype=np.float64)
-    meta = {"env": sm.wildcards.env, "algorithm": cfg["key"], "seed": seed, "spec": algo,
+    proto = cfg["protocol"]
+    skip_check = proto["kl_skip_check"]
+    meta = {"env": sm.wildcards.env, "algorithm": cfg["key"], "seed": seed, "spec": algo, "protocol": proto,
             "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "skipped": False, "reason": ""}
     anti = None
     if algo.get("anti_reward") and algo["planner"] != "mm_mix":
         anti = anti_rewards.make(algo["anti_reward"], mdp, ref, rng=rng, **algo.get("anti_reward_params", {}))
-        meta["e_minus"] = float(anti.e_minus)
+        meta["e_minus_pi"] = float(anti.e_minus)
+        meta["e_minus"] = planners.checked_e_minus(anti, skip_check)
+        for alt in planners.SKIP_CHECKS[:2]:  # would the other check skip this seed? (PROTOCOL.md)
+            meta[f"skip_if_{alt}"] = bool(planners.checked_e_minus(anti, alt) > float(ref.e_hat))
         try:
-            planners.check_anti_reward(ref, anti, seed=seed)
+            planners.check_anti_reward(ref, anti, seed=seed, skip_check=skip_check)
         except planners.SeedSkipped as exc:
             return skip(sm, meta, exc)
     if algo.get("grid_baseline", "e_hat") == "e_minus":
         if anti is None:
             raise ValueError(f"algorithms.{cfg['key']}.grid_baseline: e_minus needs an anti_reward")
-        base = float(anti.e_minus)
+        # the authors' exp_baseline: the E- their skip check computed (kl_skip_check), which replaces E_hat
+        base = float(meta["e_minus"]) if np.isfinite(meta["e_minus"]) else float(anti.e_minus)
         e_mins = base + (float(ref.e_star) - base) * fractions
     else:
         base = float(ref.e_hat)
@@ -64,6 +86,7 @@ def main(sm) -> None:
     kwargs = dict(cfg["planning_params"])
     if algo["planner"] in ("mm", "mmbe", "mm_mix"):
         kwargs["method"] = cfg["method"]
+        kwargs["skip_check"] = skip_check
     for key in ("beta", "n_modes"):
         if key in algo:
             kwargs[key] = algo[key]
@@ -76,6 +99,9 @@ def main(sm) -> None:
         results = planners.plan_grid(mdp, algo["planner"], e_mins, ref=ref, seed=seed, **kwargs)
     except planners.SeedSkipped as exc:  # MM^mix: one of its modes' anti-rewards failed the check
         return skip(sm, meta, exc)
+    if algo["planner"] == "meir" and proto["meir_r0"] == "uniform":
+        results = [planners.meir.uniform_result(mdp, float(e)) if f < 0.1 - 1e-9 else res
+                   for f, e, res in zip(fractions, e_mins, results, strict=True)]
     ret = np.array([float(r.expected_return) for r in results])
     save_npz(sm.output.npz,
              skipped=np.asarray(0),
@@ -87,7 +113,7 @@ def main(sm) -> None:
     meta.update(base=base, grid_baseline=algo.get("grid_baseline", "e_hat"), points=[
         {"r": float(f), "e_min": float(e), "policy_return_raw": float(x), "policy_return": float(n),
          "lam": float(r.lam) if r.lam is not None else None, "entropy": float(r.entropy),
-         "diagnostics": r.diagnostics}
+         **plan_metrics(r, float(ref.e_star) - base, meta), "diagnostics": r.diagnostics}
         for f, e, x, n, r in zip(fractions, e_mins, ret, norm, results, strict=True)])
     write_json(sm.output.meta, meta)
     print(f"[plan] {sm.wildcards.env} seed {seed} {cfg['key']}: {len(results)} points, "

@@ -3,8 +3,10 @@
 ``plan(mdp, planner, e_min=...)`` plans one constraint point, ``plan_grid(mdp, planner, e_mins)`` a grid
 (the bisections run in lockstep, one batched soft VI per iteration). Anti-rewards are given as an
 :class:`~reward_privacy.anti_rewards.AntiReward` or by name (built from ``seed``); one whose E- exceeds
-E_hat raises :class:`SeedSkipped` (the caller logs and skips, as the authors did). An E_min above E* or
-below the anti-reward's E- is a ValueError that prints the feasible range.
+E_hat raises :class:`SeedSkipped` (the caller logs and skips, as the authors did). An E_min above E* is a
+ValueError that prints the feasible range; one below the anti-reward's E- is slack (lambda = 0, the
+anti-reward's optimum, its slack recorded). ``method="exact"`` is the exact Lagrangian solver
+(:mod:`.exact`); every MM plan records the exact optimum and its gap to it.
 """
 
 from __future__ import annotations
@@ -16,9 +18,11 @@ import numpy as np
 from .. import anti_rewards as _anti
 from .. import solvers
 from ..mdp import TabularMDP
+from . import exact as _exact
 from . import lp as _lp
 from . import mm as _mm
-from ._types import METHODS, PLANNERS, PlanResult, SeedSkipped, check_anti_reward, check_e_min
+from ._types import (METHODS, PLANNERS, SKIP_CHECKS, PlanResult, SeedSkipped, check_anti_reward, check_e_min,
+                     checked_e_minus)
 from .meir import meir_grid
 from .mm_mix import mixture, mode_rngs
 from .mmbe import boltzmann
@@ -30,8 +34,10 @@ __all__ = [
     "PLANNERS",
     "PlanResult",
     "Reference",
+    "SKIP_CHECKS",
     "SeedSkipped",
     "check_anti_reward",
+    "checked_e_minus",
     "constraint_grid",
     "plan",
     "plan_grid",
@@ -40,14 +46,49 @@ __all__ = [
 
 
 def _anti_reward(mdp: TabularMDP, ref: Reference, anti: Any, rng: np.random.Generator, seed: int,
-                 params: dict) -> _anti.AntiReward:
+                 params: dict, skip_check: str = "pi_star") -> _anti.AntiReward:
     if anti is None:
         raise ValueError("anti_reward: None; MM and MMBE need an anti-reward name or AntiReward "
                          f"(one of {_anti.NAMES})")
     if isinstance(anti, str):
         anti = _anti.make(anti, mdp, ref, rng=rng, **params)
-    check_anti_reward(ref, anti, seed)
+    check_anti_reward(ref, anti, seed, skip_check)
     return anti
+
+
+def _exact_result(mdp: TabularMDP, anti: _anti.AntiReward, ex: _exact.ExactMM, k: int) -> PlanResult:
+    """The exact optimum at point k as a Markov time-varying policy (the two-policy mixture's occupancy)."""
+    lo, hi, w = _exact.policies(mdp, anti.reward, ex, k)
+    pi = _exact.markov_policy(mdp, lo, hi, w)
+    occ = solvers.occupancy(mdp, pi, stationary=False)
+    E = float(solvers.expected_return(occ.state_action, mdp.reward_sa))
+    e_min = float(ex.e_min[k])
+    diag = {"method": "exact", "objective": float(np.sum(occ.state_action * anti.reward)),
+            "exact_objective": float(ex.objective[k]), "exact_bound": float(ex.bound[k]),
+            "exact_lam": float(ex.lam[k]), "exact_weight": w, "exact_steps": int(ex.steps[k]),
+            "converged": int(ex.converged[k]), "constraint_slack": E - e_min}
+    return PlanResult("mm", pi, occ.state, occ.state_action, E, float(ex.lam[k]), e_min, anti.name,
+                      float(solvers.causal_entropy(occ.state_action)), diag)
+
+
+def add_exact_gap(mdp: TabularMDP, ref: Reference, r_minus: np.ndarray, results: list[PlanResult]) -> None:
+    """Write the exact MM optimum beside each plan's own ``E[r-]`` into its diagnostics (in place).
+
+    ``exact_gap = exact_objective - objective`` (>= 0 for a plan that meets its E_min; a negative gap can
+    only come with a negative ``constraint_slack``); ``exact_gap_norm`` divides it by the range of the
+    objective, ``exact_objective(lambda = 0) - E_{rho*}[r-]`` (the anti-reward's optimum against pi*'s).
+    """
+    if mdp.horizon is None or not results:
+        return
+    ex = _exact.solve(mdp, r_minus, [res.e_min for res in results])
+    span = float(_exact.anti_optimum(mdp, r_minus)[1] - np.sum(ref.rho_star_sa * r_minus))
+    for k, res in enumerate(results):
+        obj = float(np.sum(res.state_action_occupancy * r_minus))
+        gap = float(ex.objective[k]) - obj
+        res.diagnostics.update({"objective": obj, "exact_objective": float(ex.objective[k]),
+                                "exact_lam": float(ex.lam[k]), "exact_certificate": float(ex.certificate[k]),
+                                "exact_gap": gap, "exact_gap_norm": gap / span if span > 0 else float("nan"),
+                                "objective_span": span})
 
 
 def _lp_result(mdp: TabularMDP, anti: _anti.AntiReward, e_min: float, method: str, lp_method: str) -> PlanResult:
@@ -69,8 +110,11 @@ def _lp_result(mdp: TabularMDP, anti: _anti.AntiReward, e_min: float, method: st
 
 def _mm_points(mdp: TabularMDP, ref: Reference, anti: _anti.AntiReward, e_mins: np.ndarray, *, method: str,
                stationary: bool, lp_gap: bool, lp_method: str, n_iter: int | None,
-               enforce_constraint: bool = True) -> list[PlanResult]:
-    if method in ("lp", "lp_discounted"):
+               enforce_constraint: bool = True, exact_gap: bool = True) -> list[PlanResult]:
+    if method == "exact":
+        ex = _exact.solve(mdp, anti.reward, e_mins)
+        out = [_exact_result(mdp, anti, ex, k) for k in range(len(e_mins))]
+    elif method in ("lp", "lp_discounted"):
         out = [_lp_result(mdp, anti, float(e), method, lp_method) for e in e_mins]
     else:
         out = _mm.mm_grid(mdp, anti.reward, e_mins, anti_name=anti.name, method=method, n_iter=n_iter,
@@ -87,8 +131,11 @@ def _mm_points(mdp: TabularMDP, ref: Reference, anti: _anti.AntiReward, e_mins: 
                                         "lp_objective_at_search": la.objective,
                                         "lp_gap": la.objective - obj,
                                         "lp_gap_rel": (la.objective - obj) / max(abs(la.objective), 1e-12)})
+    if exact_gap and method != "exact":
+        add_exact_gap(mdp, ref, anti.reward, out)
     for res in out:
         res.diagnostics["e_minus"] = float(anti.e_minus)
+        res.diagnostics["below_e_minus"] = int(res.e_min < float(anti.e_minus))
     return out
 
 
@@ -109,6 +156,8 @@ def plan_grid(
     n_iter: int | None = None,
     anti_params: dict | None = None,
     enforce_constraint: bool = True,
+    exact_gap: bool = True,
+    skip_check: str = "pi_star",
 ) -> list[PlanResult]:
     """Plan ``planner`` (one of ``PLANNERS``) at every E_min of ``e_mins`` (1-D).
 
@@ -119,7 +168,11 @@ def plan_grid(
     one); lp_gap: also solve the finite LP at each point and report the gap in the diagnostics;
     enforce_constraint: guarantee E >= E_min for the returned stationary MM policy by raising lambda where
     the authors' stationary step falls short (False = the authors' output, shortfall in
-    ``diagnostics["constraint_slack"]``).
+    ``diagnostics["constraint_slack"]``); exact_gap: write the exact optimum and the gap to it into each
+    MM / MMBE plan's diagnostics (:func:`add_exact_gap`; finite horizon); skip_check: which E- the
+    seed-skip check uses (``SKIP_CHECKS``). An E_min below the anti-reward's E- is feasible with a slack
+    constraint: the search saturates at lambda -> 0 and returns the anti-reward's own optimum (the
+    authors' behaviour), flagged ``below_e_minus`` with its positive ``constraint_slack``.
     """
     if planner not in PLANNERS:
         raise ValueError(f"planner: {planner!r} is unknown; expected one of {PLANNERS}")
@@ -129,7 +182,7 @@ def plan_grid(
     ref = reference(mdp) if ref is None else ref
     params = dict(anti_params or {})
     kw = dict(method=method, stationary=stationary, lp_gap=lp_gap, lp_method=lp_method, n_iter=n_iter,
-              enforce_constraint=enforce_constraint)
+              enforce_constraint=enforce_constraint, exact_gap=exact_gap)
     if planner == "meir":
         if anti_reward is not None:
             raise ValueError(f"anti_reward: {anti_reward!r}; MEIR takes no anti-reward")
@@ -141,9 +194,9 @@ def plan_grid(
     if planner in ("mm", "mmbe"):
         if planner == "mmbe" and beta is None:
             raise ValueError("beta: None; MMBE needs a Boltzmann temperature beta > 0")
-        anti = _anti_reward(mdp, ref, anti_reward, np.random.default_rng(seed), seed, params)
+        anti = _anti_reward(mdp, ref, anti_reward, np.random.default_rng(seed), seed, params, skip_check)
         for e in e_mins:
-            check_e_min(float(e), e_star=ref.e_star, e_low=anti.e_minus, what=f"MM with {anti.name}")
+            check_e_min(float(e), e_star=ref.e_star, e_low=None, what=f"MM with {anti.name}")
         if planner == "mmbe":  # Boltzmann over the authors' stationary MM policy (no constraint guarantee)
             kw["enforce_constraint"] = False
         out = _mm_points(mdp, ref, anti, e_mins, **kw)
@@ -161,11 +214,10 @@ def plan_grid(
     antis = []
     for i, g in enumerate(mode_rngs(seed, int(n_modes))):
         a = _anti.make(name, mdp, ref, rng=g, **params)
-        check_anti_reward(ref, a, f"{seed} (mode {i})")  # type: ignore[arg-type]
+        check_anti_reward(ref, a, f"{seed} (mode {i})", skip_check)  # type: ignore[arg-type]
         antis.append(a)
-    e_low = max(a.e_minus for a in antis)
     for e in e_mins:
-        check_e_min(float(e), e_star=ref.e_star, e_low=e_low, what=f"MM^mix with {name}")
+        check_e_min(float(e), e_star=ref.e_star, e_low=None, what=f"MM^mix with {name}")
     per_mode = [_mm_points(mdp, ref, a, e_mins, **kw) for a in antis]
     return [mixture(mdp, [pm[k] for pm in per_mode], float(e), name) for k, e in enumerate(e_mins)]
 

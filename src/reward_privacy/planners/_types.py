@@ -8,7 +8,11 @@ from typing import Any
 import numpy as np
 
 PLANNERS = ("mm", "meir", "mmbe", "mm_mix")
-METHODS = ("bisection", "primal_dual", "lp", "lp_discounted")
+METHODS = ("bisection", "primal_dual", "lp", "lp_discounted", "exact")
+# Which E- the seed-skip check compares with E_hat: "pi_star" (the anti-reward's own E-, consistent),
+# "rho_star" (the authors' check for tau-KL, made with -log(rho* + 1e-8); other anti-rewards use their
+# own E-), "none" (no check: the authors' DQFN comparison for tau-KL).
+SKIP_CHECKS = ("pi_star", "rho_star", "none")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,14 +43,26 @@ class SeedSkipped(ValueError):
     """The anti-reward's E- lies above E_hat: the authors skip such a seed (the caller logs it)."""
 
 
-def check_anti_reward(ref: Any, anti: Any, seed: int | None = None) -> None:
-    """Raise :class:`SeedSkipped` when ``anti.e_minus > ref.e_hat`` (message: seed, E-, E_hat)."""
+def checked_e_minus(anti: Any, skip_check: str = "pi_star") -> float:
+    """The E- that the seed-skip check uses (see ``SKIP_CHECKS``); NaN for ``"none"``."""
+    if skip_check not in SKIP_CHECKS:
+        raise ValueError(f"skip_check: {skip_check!r} is unknown; expected one of {SKIP_CHECKS}")
+    if skip_check == "none":
+        return float("nan")
+    if skip_check == "rho_star" and "e_minus_authors_rho" in anti.diagnostics:
+        return float(anti.diagnostics["e_minus_authors_rho"])
+    return float(anti.e_minus)
+
+
+def check_anti_reward(ref: Any, anti: Any, seed: int | None = None, skip_check: str = "pi_star") -> None:
+    """Raise :class:`SeedSkipped` when the checked E- (``checked_e_minus``) exceeds ``ref.e_hat``."""
     if seed is None:
         seed = anti.diagnostics.get("seed", anti.diagnostics.get("torch_seed"))
-    if float(anti.e_minus) > float(ref.e_hat):
+    e_minus = checked_e_minus(anti, skip_check)
+    if e_minus > float(ref.e_hat):  # NaN (no check) is never above
         raise SeedSkipped(
-            f"seed {seed}: anti-reward {anti.name!r} has E- = {float(anti.e_minus):.6g} > "
-            f"E_hat = {float(ref.e_hat):.6g}; the authors skip this seed"
+            f"seed {seed}: anti-reward {anti.name!r} has E- = {e_minus:.6g} > "
+            f"E_hat = {float(ref.e_hat):.6g} (check {skip_check!r}); the seed is skipped"
         )
 
 

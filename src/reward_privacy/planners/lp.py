@@ -64,11 +64,17 @@ def _solve(c: np.ndarray, A_eq, b_eq, R_row: np.ndarray, e_min: float, method: s
     return res, secs
 
 
-def _check(res, e_min: float) -> None:
+class LPFailed(ValueError):
+    """HiGHS did not solve an MM LP (numerical trouble on long horizons); names the instance."""
+
+
+def _check(res, e_min: float, name: str = "") -> None:
     if res.status == 2:
-        raise ValueError(f"e_min: {e_min!r} is infeasible for the MM LP (no policy earns it): {res.message}")
+        raise ValueError(f"e_min: {e_min!r} is infeasible for the MM LP of {name!r} (no policy earns it): "
+                         f"{res.message}")
     if res.status != 0:
-        raise RuntimeError(f"HiGHS failed on the MM LP (status {res.status}): {res.message}")
+        raise LPFailed(f"HiGHS failed on the MM LP of {name!r} at e_min = {e_min!r} (status {res.status}: "
+                       f"{res.message}); method 'exact' (the Lagrangian solver) solves the same problem")
 
 
 def solve_finite(mdp: TabularMDP, r_minus: np.ndarray, e_min: float, *, method: str = "highs") -> LPResult:
@@ -85,7 +91,7 @@ def solve_finite(mdp: TabularMDP, r_minus: np.ndarray, e_min: float, *, method: 
     r = np.broadcast_to(np.asarray(r_minus, dtype=np.float64), (S, A)).reshape(-1)
     R = np.ascontiguousarray(mdp.reward_sa).reshape(-1)
     res, secs = _solve(np.tile(r, H), A_eq, b_eq, np.tile(R, H), e_min, method)
-    _check(res, e_min)
+    _check(res, e_min, mdp.name)
     rho = np.maximum(res.x, 0.0).reshape(H, S, A)
     return LPResult(rho, float(-res.fun), float(-res.ineqlin.marginals[0]), float(np.tile(R, H) @ res.x),
                     int(res.status), str(res.message), secs)
@@ -100,7 +106,7 @@ def solve_discounted(mdp: TabularMDP, r_minus: np.ndarray, e_min: float, *, meth
     r = np.broadcast_to(np.asarray(r_minus, dtype=np.float64), (S, A)).reshape(-1)
     R = np.ascontiguousarray(mdp.reward_sa).reshape(-1)
     res, secs = _solve(r, A_eq, mdp.start, R, e_min, method)
-    _check(res, e_min)
+    _check(res, e_min, mdp.name)
     rho = np.maximum(res.x, 0.0).reshape(S, A)
     return LPResult(rho, float(-res.fun), float(-res.ineqlin.marginals[0]), float(R @ res.x),
                     int(res.status), str(res.message), secs)

@@ -46,6 +46,14 @@ def _result(mdp: TabularMDP, e_min: float, lam: float, pi: np.ndarray, rho: np.n
     )
 
 
+def uniform_result(mdp: TabularMDP, e_min: float) -> PlanResult:
+    """The uniform policy as a MEIR result at ``e_min`` (lambda = 0; the authors' choice for r < 0.1,
+    whatever E_min is: its ``constraint_slack`` may be negative where E_hat exceeds the uniform return)."""
+    res = _uniform(mdp, e_min)
+    res.diagnostics["constraint_slack"] = res.expected_return - float(e_min)
+    return res
+
+
 def _uniform(mdp: TabularMDP, e_min: float) -> PlanResult:
     H = int(mdp.horizon)
     pi = np.broadcast_to(solvers.uniform_policy(mdp), (H, mdp.n_states, mdp.n_actions)).copy()
@@ -69,6 +77,8 @@ def meir_grid(mdp: TabularMDP, e_mins: np.ndarray, *, n_iter: int = N_ITER, tol:
             diag = {"method": "bisection", "iterations": len(s.lams), "converged": int(s.converged),
                     "stalled": int(s.stalled)}
             out[i] = _result(mdp, float(e_mins[i]), s.lam, s.value[1], s.value[2], diag)
+    for res in out:
+        res.diagnostics["constraint_slack"] = res.expected_return - res.e_min  # type: ignore[union-attr]
     return out  # type: ignore[return-value]
 
 

@@ -26,7 +26,9 @@ def mixture(mdp: TabularMDP, modes: list[PlanResult], e_min: float, anti_name: s
     rho = np.mean([m.state_action_occupancy for m in modes], axis=0)
     E = float(solvers.expected_return(rho, mdp.reward_sa))
     diag: dict = {"n_modes": len(modes), "constraint_slack": E - float(e_min),
-                  "e_minus_max": max(float(m.diagnostics.get("e_minus", np.nan)) for m in modes)}
+                  "e_minus_max": max(float(m.diagnostics.get("e_minus", np.nan)) for m in modes),
+                  # the modes' own shortfall: a mixture below E_min only inherits it (E is linear in rho)
+                  "modes_min_slack": min(float(m.expected_return) - float(e_min) for m in modes)}
     for i, m in enumerate(modes):
         diag[f"mode{i}_lam"] = float(m.lam)
         diag[f"mode{i}_return"] = float(m.expected_return)

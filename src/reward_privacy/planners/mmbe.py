@@ -44,6 +44,10 @@ def boltzmann(mdp: TabularMDP, mm_result: PlanResult, r_minus: np.ndarray, beta:
     diag.update({"beta": float(beta), "e_mm": float(mm_result.expected_return),
                  "constraint_slack": E - mm_result.e_min, "entropy_mm": float(mm_result.entropy),
                  "objective": float(np.sum(occ.state_action * r_minus))})
+    if "exact_objective" in diag:  # the gap of the Boltzmann policy itself to the exact MM optimum
+        diag["exact_gap"] = diag["exact_objective"] - diag["objective"]
+        span = diag.get("objective_span", float("nan"))
+        diag["exact_gap_norm"] = diag["exact_gap"] / span if span > 0 else float("nan")
     return dataclasses.replace(
         mm_result, planner="mmbe", policy=pi, state_occupancy=occ.state,
         state_action_occupancy=occ.state_action, expected_return=E,

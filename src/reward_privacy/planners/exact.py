@@ -1,0 +1,222 @@
+"""Exact Max Misinformation by Lagrangian duality: ``max_pi E_pi[r-]  s.t.  E_pi[R] >= E_min``.
+
+The problem is an LP over (finite-horizon, discounted) occupancies with one extra constraint, so by
+strong duality its optimum is ``min_{lam >= 0} D(lam)``, ``D(lam) = V(lam) - lam E_min`` with
+``V(lam) = max_pi E_pi[r- + lam R]`` (hard-max dynamic programming). ``D`` is convex and piecewise
+linear; at its minimiser lambda* two deterministic policies that are optimal for ``r- + lam* R``
+bracket the constraint (``E_lo < E_min <= E_hi``) and their mixture (a coin flip at the start, weight
+``w`` on the low one) meets it with equality: that mixture is an optimum.
+
+The search is the breakpoint (Dinkelbach-type) method: from a bracket (lo, hi) the two policies' lines
+``O + lam E`` cross at ``lam_x = (O_lo - O_hi) / (E_hi - E_lo)``; one DP there either confirms that
+``V(lam_x)`` is the crossing value (lam_x = lambda*, done) or yields a new policy that replaces one end.
+It ends after at most as many steps as ``D`` has breakpoints, in practice 2-15 DPs per point, all
+points of a grid batched in each DP. ``bound = D(lam_hi)`` is an upper bound and ``objective`` (the
+mixture's) a lower bound; their difference certifies the answer (``certificate``).
+
+Every DP evaluates, besides the value, the policy's return ``E`` and objective ``O`` separately (two
+policy-evaluation recursions beside the max), so no occupancy is formed until the caller asks for one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .. import solvers
+from ..mdp import TabularMDP
+
+MAX_STEPS = 200
+REL_TOL = 1e-11
+
+
+@dataclasses.dataclass(frozen=True)
+class ExactMM:
+    """The exact MM optimum at each E_min of a grid (all arrays (B,)).
+
+    objective: ``E[r-]`` of the optimal mixture (a feasible point: a lower bound); bound: ``D(lam_hi)``
+    (an upper bound); lam: lambda* (0 where the constraint is slack); weight: the mixture's weight on the
+    low policy; e_low, e_high / obj_low, obj_high: return and ``E[r-]`` of the two deterministic
+    policies; lam_low, lam_high: the multipliers they are optimal for; slack: ``E - E_min`` of the
+    mixture (> 0 only where lambda* = 0); steps: DPs used; converged: the breakpoint test passed.
+    """
+
+    e_min: np.ndarray
+    objective: np.ndarray
+    bound: np.ndarray
+    lam: np.ndarray
+    weight: np.ndarray
+    e_low: np.ndarray
+    e_high: np.ndarray
+    obj_low: np.ndarray
+    obj_high: np.ndarray
+    lam_low: np.ndarray
+    lam_high: np.ndarray
+    slack: np.ndarray
+    steps: np.ndarray
+    converged: np.ndarray
+
+    @property
+    def certificate(self) -> np.ndarray:
+        """``bound - objective`` (>= 0 up to round-off): how far from proven optimal each point is."""
+        return self.bound - self.objective
+
+
+def _dp(mdp: TabularMDP, R: np.ndarray, rm: np.ndarray, lams: np.ndarray, *, keep_actions: bool = False):
+    """Hard-max finite-horizon DP on ``lam_b R + r-`` for each lam_b (b,).
+
+    Returns ``(V (b,), E (b,), O (b,), actions (b, H, S) or None)``: ``V = mu . V_0``, ``E`` / ``O`` the
+    chosen policy's return / objective (``V = O + lam E`` up to round-off). Ties go to the lowest action.
+    """
+    H = solvers._finite_horizon(mdp)
+    S, A = mdp.n_states, mdp.n_actions
+    ops = solvers.transition_ops(mdp)
+    lam = np.asarray(lams, dtype=np.float64)[:, None, None]  # (b, 1, 1)
+    b = lam.shape[0]
+    acts = np.empty((b, H, S), dtype=np.int16) if keep_actions else None
+    vR = vO = None
+    with solvers._one_blas_thread():
+        for t in range(H - 1, -1, -1):
+            if vR is None:
+                qR = np.broadcast_to(R, (b, S, A))
+                qO = np.broadcast_to(rm, (b, S, A))
+            else:
+                back = ops.backup(np.concatenate([vR, vO], axis=0)).reshape(2 * b, S, A)
+                qR = R + mdp.gamma * back[:b]
+                qO = rm + mdp.gamma * back[b:]
+            a = np.argmax(lam * qR + qO, axis=-1)[..., None]  # (b, S, 1)
+            vR = np.take_along_axis(qR, a, axis=-1)[..., 0]
+            vO = np.take_along_axis(qO, a, axis=-1)[..., 0]
+            if acts is not None:
+                acts[:, t, :] = a[..., 0]
+    E = vR @ mdp.start
+    O = vO @ mdp.start
+    return O + lam[:, 0, 0] * E, E, O, acts
+
+
+def _close(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.abs(a - b) <= REL_TOL * np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))
+
+
+def anti_optimum(mdp: TabularMDP, r_minus: np.ndarray) -> tuple[float, float]:
+    """``(E, E[r-])`` of the anti-reward's own hard optimum (lambda = 0): the unconstrained MM answer."""
+    _, E, O, _ = _dp(mdp, mdp.reward_sa, np.asarray(r_minus, dtype=np.float64), np.zeros(1))
+    return float(E[0]), float(O[0])
+
+
+def solve(mdp: TabularMDP, r_minus: np.ndarray, e_mins, *, max_steps: int = MAX_STEPS) -> ExactMM:
+    """The exact MM optimum at each ``E_min`` of ``e_mins`` (B,) for the anti-reward ``r_minus`` (S, A).
+
+    Finite horizon only (``mdp.horizon``). ``E_min`` above the largest achievable return (the hard-max
+    DP on R) is a ValueError naming it; ``E_min`` at or below the return of the anti-reward's own optimum
+    gives lambda* = 0 and a positive slack.
+    """
+    R = mdp.reward_sa
+    rm = np.asarray(r_minus, dtype=np.float64)
+    if rm.shape != R.shape or not np.all(np.isfinite(rm)):
+        raise ValueError(f"r_minus: shape {rm.shape} (finite values) expected {R.shape}")
+    e = np.asarray(e_mins, dtype=np.float64).reshape(-1)
+    if not np.all(np.isfinite(e)):
+        raise ValueError(f"e_mins: {e!r} must be finite")
+    B = e.size
+    tol = 1e-12 * np.maximum(1.0, np.abs(e))  # a return within round-off of E_min meets it
+    # the bracket ends: lo = lambda 0 (the anti-reward's optimum), hi grown until its return meets E_min
+    _, E0, O0, _ = _dp(mdp, R, rm, np.zeros(1))
+    lo_l, lo_E, lo_O = np.zeros(B), np.full(B, E0[0]), np.full(B, O0[0])
+    slackpt = lo_E >= e - tol
+    hi_l, hi_E, hi_O = lo_l.copy(), lo_E.copy(), lo_O.copy()
+    steps = np.ones(B, dtype=np.int64)
+    need = ~slackpt
+    lam_try = 250.0
+    while need.any():
+        _, Eh, Oh, _ = _dp(mdp, R, rm, np.array([lam_try]))
+        idx = np.flatnonzero(need)
+        steps[idx] += 1
+        ok = Eh[0] >= e[idx] - tol[idx]
+        hi_l[idx[ok]], hi_E[idx[ok]], hi_O[idx[ok]] = lam_try, Eh[0], Oh[0]
+        lo_l[idx[~ok]], lo_E[idx[~ok]], lo_O[idx[~ok]] = lam_try, Eh[0], Oh[0]
+        need[idx[ok]] = False
+        if need.any() and lam_try > 1e15:
+            _, Emax, _, _ = _dp(mdp, R, np.zeros_like(rm), np.ones(1))
+            bad = np.flatnonzero(need)
+            raise ValueError(f"e_min: {e[bad].tolist()} above the largest achievable return "
+                             f"{float(Emax[0]):.10g} (hard-max DP on the true reward)")
+        lam_try *= 16.0
+    active = ~slackpt
+    converged = slackpt.copy()
+    bound = np.where(slackpt, lo_O, np.nan)
+    lam_star = np.where(slackpt, 0.0, np.nan)
+    for _ in range(int(max_steps)):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        dE = hi_E[idx] - lo_E[idx]
+        lam_x = np.where(dE > 0, (lo_O[idx] - hi_O[idx]) / np.where(dE > 0, dE, 1.0), hi_l[idx])
+        lam_x = np.clip(lam_x, lo_l[idx], hi_l[idx])
+        V, Ex, Ox, _ = _dp(mdp, R, rm, lam_x)
+        steps[idx] += 1
+        line = lo_O[idx] + lam_x * lo_E[idx]
+        done = (V <= line) | _close(V, line)
+        # new policy: it replaces the end on its side of E_min
+        up = ~done & (Ex >= e[idx] - tol[idx])
+        dn = ~done & ~up
+        hi_l[idx[up]], hi_E[idx[up]], hi_O[idx[up]] = lam_x[up], Ex[up], Ox[up]
+        lo_l[idx[dn]], lo_E[idx[dn]], lo_O[idx[dn]] = lam_x[dn], Ex[dn], Ox[dn]
+        fin = idx[done]
+        lam_star[fin] = lam_x[done]
+        bound[fin] = V[done] - lam_x[done] * e[fin]
+        converged[fin] = True
+        active[fin] = False
+    # the mixture: weight w on the low policy so that w E_lo + (1 - w) E_hi = E_min
+    dE = hi_E - lo_E
+    w = np.where(slackpt | (dE <= 0), 0.0, np.clip((hi_E - e) / np.where(dE > 0, dE, 1.0), 0.0, 1.0))
+    obj = w * lo_O + (1 - w) * hi_O
+    E_mix = w * lo_E + (1 - w) * hi_E
+    left = np.isnan(bound)
+    bound[left] = hi_O[left] + hi_l[left] * (hi_E[left] - e[left])  # D(lam_hi) of the unfinished points
+    lam_star = np.where(np.isnan(lam_star), hi_l, lam_star)
+    return ExactMM(e, obj, bound, lam_star, w, lo_E, hi_E, lo_O, hi_O, np.where(slackpt, 0.0, lo_l),
+                   np.where(slackpt, 0.0, hi_l), E_mix - e, steps, converged)
+
+
+def policies(mdp: TabularMDP, r_minus: np.ndarray, res: ExactMM, k: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """The two deterministic policies ``pi[t, s, a]`` (H, S, A) of point k and the weight on the first.
+
+    The mixture (first with probability ``w``, drawn once at the start) has occupancy
+    ``w rho_low + (1 - w) rho_high``.
+    """
+    R = mdp.reward_sa
+    rm = np.asarray(r_minus, dtype=np.float64)
+    H, S, A = solvers._finite_horizon(mdp), mdp.n_states, mdp.n_actions
+    lams = np.array([res.lam_low[k], res.lam_high[k]])
+    _, E, _, acts = _dp(mdp, R, rm, lams, keep_actions=True)
+    out = np.zeros((2, H, S, A))
+    np.put_along_axis(out, acts[..., None].astype(np.int64), 1.0, axis=-1)
+    return out[0], out[1], float(res.weight[k])
+
+
+def mixture_occupancy(mdp: TabularMDP, r_minus: np.ndarray, res: ExactMM, k: int) -> np.ndarray:
+    """``rho_sa`` (S, A) of the optimal mixture at point k."""
+    lo, hi, w = policies(mdp, r_minus, res, k)
+    rho = solvers.occupancy(mdp, np.stack([lo, hi]), stationary=False).state_action
+    return w * rho[0] + (1.0 - w) * rho[1]
+
+
+def markov_policy(mdp: TabularMDP, lo: np.ndarray, hi: np.ndarray, w: float) -> np.ndarray:
+    """A Markov time-varying policy ``pi[t, s, a]`` (H, S, A) with the occupancy of the mixture
+    ``w lo + (1 - w) hi`` of two time-varying policies: ``pi_t = (w d_lo,t lo_t + (1 - w) d_hi,t hi_t) / d_t``
+    (uniform where no mass reaches s at t)."""
+    H, S, A = solvers._finite_horizon(mdp), mdp.n_states, mdp.n_actions
+    ops = solvers.transition_ops(mdp)
+    d = np.stack([w * mdp.start, (1.0 - w) * mdp.start])  # (2, S): each component's mass at t
+    both = np.stack([lo, hi])  # (2, H, S, A)
+    pi = np.empty((H, S, A))
+    for t in range(H):
+        sa = d[:, :, None] * both[:, t]  # (2, S, A)
+        tot = sa.sum(axis=0)
+        mass = tot.sum(axis=-1, keepdims=True)
+        pi[t] = np.where(mass > 0, tot / np.where(mass > 0, mass, 1.0), 1.0 / A)
+        if t + 1 < H:
+            d = ops.push(sa.reshape(2, S * A))
+    return pi
