@@ -19,6 +19,7 @@ include: "workflow/rules/observe.smk"
 include: "workflow/rules/dqfn.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/tables.smk"
+include: "workflow/rules/protocol.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/reports.smk"
 

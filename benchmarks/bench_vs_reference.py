@@ -1,11 +1,17 @@
-"""Side by side with the authors' code: one Table 3 cell = 5 seeds x 11 constraint points, end to end.
+"""Side by side with the authors' code: one Table 3 cell = seeds x 11 constraint points, end to end.
 
 Per (environment, algorithm) cell, in one process and one thread: build each seed's MDP and reference
-quantities, the anti-reward (with the authors' skip rule), the private policies at the 11 points
-(``planners.plan_grid``), and MCE-IRL (``mce_paper``, the authors' observer model) on each policy's
-true occupancy. The authors' code took, on this kind of machine and one core per cell (issue 8):
-Random MDP MEIR 283 s, tau-KL 469 s, W-1 720 s, JS 488 s; Frozen Lake 5x5 MEIR 186 s, tau-KL 621 s,
-W-1 298 s, JS 345 s. Goal: at least 20 times faster in every cell.
+quantities, the anti-reward (with the authors' tau-KL skip check, ``rho_star``, which keeps every seed
+as their code does), the private policies at the 11 points (``planners.plan_grid``, the authors' output
+``enforce_constraint=False``, no exact-optimum diagnostics: the same work as theirs), and MCE-IRL
+(``mce_paper``, 1000 epochs cap) on each policy's true occupancy.
+
+Ours is the process CPU time of ``cell()`` after a warm-up call on the cell's first seed (imports and
+numba compilation excluded). The reference is the authors' published code, run on this machine
+alternately with ours, one process at a time and one thread each, in CPU seconds (fastest of their
+runs): Random MDP MEIR 37.9, Random MDP tau-KL 60.1, Frozen Lake 5x5 W-1 linear 80.5, Four Rooms 9x9
+MEIR on seeds 11 and 15 only 633.1. Cells without a measured reference are timed and reported without a
+ratio. Goal: a CPU ratio of at least 20 in every measured cell.
 
 Run: ``.venv/bin/python benchmarks/bench_vs_reference.py`` -> ``benchmarks/results/vs_reference.json``.
 """
@@ -28,19 +34,23 @@ import torch  # noqa: E402
 from reward_privacy import anti_rewards, envs, planners  # noqa: E402
 from reward_privacy.observers import mce_paper  # noqa: E402
 
-SEEDS = {"random_mdp": [9, 54, 105, 189, 202], "frozen_lake_5x5": [0, 3, 12, 39, 46]}
+SEEDS = {"random_mdp": [9, 54, 105, 189, 202], "frozen_lake_5x5": [0, 3, 12, 39, 46],
+         "four_rooms_9x9": [11, 15, 18, 76, 79]}
 ALGOS = {"meir": None, "tau_kl": "tau_kl", "w1": "w1_linear", "js": "jensen_shannon"}
-REFERENCE_S = {("random_mdp", "meir"): 283, ("random_mdp", "tau_kl"): 469, ("random_mdp", "w1"): 720,
-               ("random_mdp", "js"): 488, ("frozen_lake_5x5", "meir"): 186, ("frozen_lake_5x5", "tau_kl"): 621,
-               ("frozen_lake_5x5", "w1"): 298, ("frozen_lake_5x5", "js"): 345}
+# (env, algorithm, seeds) -> the authors' CPU seconds (fastest of their runs, measured side by side)
+REFERENCE_CPU_S = {("random_mdp", "meir", None): 37.9, ("random_mdp", "tau_kl", None): 60.1,
+                   ("frozen_lake_5x5", "w1", None): 80.5, ("four_rooms_9x9", "meir", (11, 15)): 633.1}
+CELLS = [("random_mdp", "meir", None), ("random_mdp", "tau_kl", None), ("frozen_lake_5x5", "w1", None),
+         ("four_rooms_9x9", "meir", (11, 15)), ("random_mdp", "w1", None), ("random_mdp", "js", None),
+         ("frozen_lake_5x5", "meir", None), ("frozen_lake_5x5", "tau_kl", None), ("frozen_lake_5x5", "js", None)]
 OUT = Path(__file__).resolve().parent / "results" / "vs_reference.json"
 
 
-def cell(env: str, algo: str) -> dict:
-    """Time one cell; also return the mean |Pearson| so the work is visibly the real one."""
-    t0 = time.perf_counter()
+def cell(env: str, algo: str, seeds=None) -> dict:
+    """Run one cell (``seeds`` default: the paper's five); also return the mean |Pearson| (r >= 0.1) so
+    the work is visibly the real one."""
     pearson, skipped = [], []
-    for seed in SEEDS[env]:
+    for seed in SEEDS[env] if seeds is None else seeds:
         mdp = envs.make(env, seed)
         ref = planners.reference(mdp)
         grid = planners.constraint_grid(ref)
@@ -50,29 +60,41 @@ def cell(env: str, algo: str) -> dict:
         else:
             anti = anti_rewards.make(name, mdp, ref, rng=np.random.default_rng(seed))
             try:
-                planners.check_anti_reward(ref, anti, seed=seed)
+                planners.check_anti_reward(ref, anti, seed=seed, skip_check="rho_star")
             except planners.SeedSkipped:
                 skipped.append(seed)
                 continue
-            res = planners.plan_grid(mdp, "mm", grid, ref=ref, anti_reward=anti, enforce_constraint=False)
+            res = planners.plan_grid(mdp, "mm", grid, ref=ref, anti_reward=anti, enforce_constraint=False,
+                                     exact_gap=False, skip_check="rho_star")
         occ = np.stack([r.state_occupancy for r in res])
         rec = mce_paper.fit_batch(mdp, occ, seeds=[seed] * len(res))
         R = mdp.state_reward
         pearson += [abs(np.corrcoef(R, x)[0, 1]) for x in rec[1:]]  # r = 0 dropped, as the tables
-    wall = time.perf_counter() - t0
-    ref_s = REFERENCE_S[(env, algo)]
-    return {"env": env, "algorithm": algo, "wall_s": wall, "reference_s": ref_s, "speedup": ref_s / wall,
-            "skipped_seeds": skipped, "mean_abs_pearson": float(np.mean(pearson)) if pearson else None}
+    return {"skipped_seeds": skipped, "mean_abs_pearson": float(np.mean(pearson)) if pearson else None}
+
+
+def timed(env: str, algo: str, seeds) -> dict:
+    """CPU seconds of one cell after a warm-up on its first seed, with the reference ratio if measured."""
+    first = (SEEDS[env] if seeds is None else list(seeds))[:1]
+    cell(env, algo, first)  # warm-up: numba caches, torch kernels
+    c0, w0 = time.process_time(), time.perf_counter()
+    out = cell(env, algo, None if seeds is None else list(seeds))
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    ref = REFERENCE_CPU_S.get((env, algo, seeds))
+    return {"env": env, "algorithm": algo, "seeds": list(SEEDS[env] if seeds is None else seeds),
+            "cpu_s": cpu, "wall_s": wall, "reference_cpu_s": ref, "cpu_ratio": None if ref is None else ref / cpu,
+            **out}
 
 
 def main() -> None:
     torch.set_num_threads(1)
-    rows = [cell(env, algo) for env in SEEDS for algo in ALGOS]
+    rows = [timed(env, algo, seeds) for env, algo, seeds in CELLS]
     for r in rows:
-        print(f"{r['env']:16s} {r['algorithm']:7s} {r['wall_s']:7.1f} s  (authors {r['reference_s']} s, "
-              f"x{r['speedup']:.0f})  |pearson| {r['mean_abs_pearson']}")
-    out = {"cells": rows, "min_speedup": min(r["speedup"] for r in rows),
-           "total_wall_s": sum(r["wall_s"] for r in rows),
+        ratio = "" if r["cpu_ratio"] is None else f"(authors {r['reference_cpu_s']} CPU-s, x{r['cpu_ratio']:.1f})"
+        print(f"{r['env']:16s} {r['algorithm']:7s} {r['cpu_s']:7.2f} CPU-s {ratio}  |pearson| {r['mean_abs_pearson']}")
+    measured = [r["cpu_ratio"] for r in rows if r["cpu_ratio"] is not None]
+    out = {"cells": rows, "min_cpu_ratio": min(measured),
+           "total_cpu_s": sum(r["cpu_s"] for r in rows),
            "machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "threads": 1,
                        "torch": torch.__version__, "load_avg_at_end": os.getloadavg()},
            "command": ".venv/bin/python benchmarks/bench_vs_reference.py"}
@@ -80,7 +102,7 @@ def main() -> None:
     tmp = OUT.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(out, indent=2, sort_keys=True) + "\n")
     tmp.replace(OUT)
-    print(f"min speedup x{out['min_speedup']:.1f} -> {OUT}")
+    print(f"min CPU ratio x{out['min_cpu_ratio']:.1f} -> {OUT}")
 
 
 if __name__ == "__main__":

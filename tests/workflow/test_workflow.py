@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from reward_privacy.claims import VERDICTS, combine
 from reward_privacy.io_utils import read_json
 
 from workflow_helpers import DETERMINISM_TARGETS, REPO, snakemake
@@ -113,18 +114,34 @@ def test_smoke_per_run_values_consistent(smoke_dir) -> None:
 
 
 def test_smoke_claims_agree_with_tables(smoke_dir) -> None:
+    """claims.json and claims.md agree: C1-C13, each with its rule in words and a verdict in {holds, fails,
+    inconclusive, not tested} that combines its decisive checks; the markdown states the rule before the
+    numbers. C3's paired differences are recomputed from the per-run table."""
     claims = read_json(smoke_dir / "paper_tables" / "claims.json")
     assert sorted(claims, key=lambda k: int(k[1:])) == [f"C{i}" for i in range(1, 14)]
     md = (smoke_dir / "paper_tables" / "claims.md").read_text()
     for k, c in claims.items():
-        assert c["verdict"] in ("holds", "fails", "not tested")
-        assert f"| {k} | " in md and f"## {k}: {c['verdict']}" in md
-    t3 = pd.read_csv(smoke_dir / "paper_tables" / "table3_vs_meir.csv")
-    for key, ev in claims["C3"]["evidence"].items():
-        env, algo = key.split("/")
-        p = t3[(t3["env"] == env) & (t3["algorithm"] == algo) & (t3["metric"] == "pearson")]["mean"].item()
-        assert ev["pearson"] == pytest.approx(p)
-        assert ev["more_private"] == (ev["pearson"] < ev["meir_pearson"] and ev["epic"] > ev["meir_epic"])
+        assert c["verdict"] in VERDICTS and c["rule"] and c["claim"]
+        assert c["verdict"] == combine(ch["verdict"] for ch in c["checks"] if ch["decisive"])
+        assert f"| {k} | **{c['verdict']}** |" in md
+        block = md.split(f"## {k}: {c['verdict']}\n")[1].split("\n## ")[0]
+        assert f"**Rule.** {c['rule']}" in block
+        assert block.index("**Rule.**") < block.index("| part |")
+    runs = pd.read_csv(smoke_dir / "results" / "aggregate" / "mce_runs.csv", keep_default_na=False, na_values=[""])
+    runs = runs[runs["r"] >= 0.1 - 1e-9]
+    n = 0
+    for ch in claims["C3"]["checks"]:
+        iv = ch["interval"]
+        if ch["observer"] != "mce_paper" or not iv or not iv["n_seeds"]:
+            continue
+        metric = ch["statistic"].split()[0]
+        per_seed = runs[(runs["env"] == ch["env"]) & (runs["metric"] == metric)
+                        & (runs["observer"] == "mce_paper")].groupby(["algorithm", "seed"])["value"].mean()
+        seeds = iv["seeds"]
+        diff = per_seed[ch["values"]["variant"]].loc[seeds].mean() - per_seed["meir"].loc[seeds].mean()
+        assert iv["mean"] == pytest.approx(diff, abs=1e-6)
+        n += 1
+    assert n > 0
 
 
 def test_smoke_is_deterministic(smoke_dir, smoke_dir_again) -> None:

@@ -278,6 +278,7 @@ def all_summaries():
 def get_paper_targets():
     """Everything `snakemake` builds by default: tables, figures, claims, provenance, reports."""
     return [*table_files(), *figure_files(), "paper_tables/claims.md", "paper_tables/PROVENANCE.md",
+            "paper_tables/PROTOCOL.md", "paper_tables/protocol_effects.csv",
             *committed_run_files(), *[f"results/reports/{r}.html" for r in REPORTS]]
 
 
@@ -285,3 +286,18 @@ def committed_run_files():
     """paper_tables/runs_<name>.csv for the experiments of this profile that are committed (and DQFN's)."""
     names = [x for x in ("mce", "anti_rewards", "strength") if x in EXPERIMENTS] + ["dqfn"]
     return [f"paper_tables/runs_{n}.csv" for n in names]
+
+
+# ------------------------------------------------------------------ protocol rule
+LIB_PROTOCOL = LIB_BASE + [str(SRC / "protocol.py")]
+BEFORE = REPO / "workflow" / "resources" / "before_switches"
+
+
+def protocol_plans():
+    """Plan markers of the Table 3 algorithms with a tau-KL anti-reward (they carry skip_if_pi_star)."""
+    tau = {k for k, a in config["algorithms"].items() if a.get("anti_reward") == "tau_kl"}
+    return sorted({f"results/policies/{e}/{a}/seed_{s}.json" for e, s, a, _ in experiment_runs("mce") if a in tau})
+
+
+def protocol_params(wildcards):
+    return {"protocol": dict(PROTOCOL), "table3_rows": dict(config["tables"]["table3_vs_meir"]["rows"])}

@@ -51,22 +51,26 @@ rule table2:
         "../scripts/table2.py"
 
 
+LIB_CLAIMS = LIB_AGG + [str(SRC / "claims.py")]
+# What reward_privacy.claims.settings_from_config reads: algorithm roles, DQFN rows, bootstrap settings.
+CLAIMS_CFG = {"algorithms": config["algorithms"], "dqfn": config["dqfn"], "bootstrap": dict(config["bootstrap"])}
+
+
 rule claims:
-    """paper_tables/claims.md: evidence and holds / fails for each claim C1-C13."""
+    """paper_tables/claims.{md,json}: each claim C1-C13 decided by the pre-registered rules of
+    reward_privacy.claims (paired seed bootstrap; holds / fails / inconclusive / not tested)."""
     input:
-        summaries=all_summaries(),
-        curves=[f"results/aggregate/{x}_curves.csv" for x in EXPERIMENTS],
-        dqfn="results/aggregate/dqfn_summary.csv",
+        runs=[f"results/aggregate/{x}_runs.csv" for x in EXPERIMENTS],
+        dqfn="results/aggregate/dqfn_runs.csv",
         dqfn_curve="results/aggregate/dqfn_noise_curve.csv",
-        table1="paper_tables/table1_vs_dqfn.csv",
-        table3="paper_tables/table3_vs_meir.csv",
-        table4="paper_tables/table4_anti_rewards.csv",
-        lib=LIB_AGG,
+        lib=LIB_CLAIMS,
     output:
         md="paper_tables/claims.md",
         json="paper_tables/claims.json",
     log:
         "logs/tables/claims.log",
+    params:
+        cfg=CLAIMS_CFG,
     script:
         "../scripts/claims.py"
 

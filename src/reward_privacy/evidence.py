@@ -1,0 +1,96 @@
+"""Committed measurements behind the documented deviations (``tests/replication/known_deviations.yaml``).
+
+Each deviation has a ``reason``, a ``status`` (``established``: every number it quotes is a measurement
+in a committed file, recomputed by :func:`measure`; ``argued``: a reasoned explanation that no committed
+number backs) and, when established, ``evidence``: a list of measurements, each a dict
+
+    {file: paper_tables/runs_mce.csv, where: {env: ..., algorithm: ..., metric: ...}, r_min: 0.1,
+     stat: share, value: 0.04, tol: 0.005, text: "fits that met their stopping rule"}
+
+``stat`` is one of :data:`STATS` over the rows of ``file`` that match ``where`` (and ``r >= r_min``):
+``mean`` / ``min`` / ``max`` of ``value`` (runs tables) or of ``mean`` (summary tables: one cell), ``share``
+and ``count`` of rows with ``value > 0.5`` (0/1 flags), ``n`` (rows), ``n_seeds`` (distinct seeds).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+STATS = ("mean", "min", "max", "share", "count", "n", "n_seeds")
+STATUSES = ("established", "argued")
+
+
+@dataclasses.dataclass(frozen=True)
+class Checked:
+    """A measurement recomputed: what the file says (``measured``) against what the reason quotes."""
+
+    text: str
+    quoted: float
+    measured: float
+    tol: float
+
+    @property
+    def ok(self) -> bool:
+        return bool(np.isfinite(self.measured) and abs(self.measured - self.quoted) <= self.tol)
+
+
+def _rows(df: pd.DataFrame, where: dict[str, Any], r_min: float | None) -> pd.DataFrame:
+    m = np.ones(len(df), dtype=bool)
+    for k, v in where.items():
+        if k not in df.columns:
+            raise ValueError(f"where: column {k!r} is not in the file (columns {list(df.columns)})")
+        col = df[k]
+        m &= (col.isin(v) if isinstance(v, list) else col == v).to_numpy()
+    out = df[m]
+    if r_min is not None and "r" in out.columns:
+        out = out[out["r"] >= float(r_min) - 1e-9]
+    return out
+
+
+def measure(spec: dict[str, Any], root: str | Path = ".") -> float:
+    """The statistic ``spec["stat"]`` of ``spec["file"]`` (relative to ``root``) over the matching rows."""
+    stat = spec.get("stat", "mean")
+    if stat not in STATS:
+        raise ValueError(f"stat: {stat!r} is unknown; expected one of {STATS}")
+    df = pd.read_csv(Path(root) / spec["file"], keep_default_na=False, na_values=[""])
+    rows = _rows(df, dict(spec.get("where", {})), spec.get("r_min"))
+    col = "value" if "value" in rows.columns else "mean"
+    v = rows[col].to_numpy(dtype=float) if len(rows) else np.array([])
+    if stat == "n":
+        return float(len(rows))
+    if stat == "n_seeds":
+        return float(rows["seed"].nunique())
+    if v.size == 0:
+        return float("nan")
+    if stat == "share":
+        return float(np.mean(v > 0.5))
+    if stat == "count":
+        return float(np.sum(v > 0.5))
+    return float({"mean": np.nanmean, "min": np.nanmin, "max": np.nanmax}[stat](v))
+
+
+def check(entry: dict[str, Any], root: str | Path = ".") -> list[Checked]:
+    """Recompute every measurement of one deviation entry (an established one must have at least one)."""
+    status = entry.get("status")
+    if status not in STATUSES:
+        raise ValueError(f"status: {status!r}; expected one of {STATUSES}")
+    ev = entry.get("evidence", [])
+    if status == "established" and not ev:
+        raise ValueError("status: established needs at least one evidence measurement")
+    return [Checked(e.get("text", ""), float(e["value"]), measure(e, root), float(e.get("tol", 0.005))) for e in ev]
+
+
+def describe(entry: dict[str, Any]) -> str:
+    """The reason with its status and the quoted measurements, for DEVIATIONS.md."""
+    parts = [entry["reason"].strip()]
+    for e in entry.get("evidence", []):
+        where = ", ".join(f"{k}={v}" for k, v in e.get("where", {}).items())
+        parts.append(f"[{e.get('text', e.get('stat', 'mean'))}: {e['value']:g} ({e.get('stat', 'mean')} of "
+                     f"`{e['file']}` where {where}{'' if e.get('r_min') is None else ', r >= ' + str(e['r_min'])})]")
+    label = "**established**" if entry["status"] == "established" else "**argued**"
+    return f"{label}: " + " ".join(parts)
