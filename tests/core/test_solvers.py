@@ -355,12 +355,57 @@ def test_solve_and_reference_returns(small_mdp: TabularMDP) -> None:
     pi = solvers.soft_vi(small_mdp, inverse_temperature=250).policy
     np.testing.assert_array_equal(sol.policy, pi)
     assert sol.expected_return == pytest.approx(small_mdp.start @ solvers.policy_evaluation(small_mdp, pi)[0])
-    assert solvers.optimal_return(small_mdp) == sol.expected_return
     uni = solvers.policy_evaluation(small_mdp, solvers.uniform_policy(small_mdp))[0] @ small_mdp.start
     assert solvers.uniform_return(small_mdp) == pytest.approx(uni, rel=1e-12)
     assert solvers.baseline_return(small_mdp) == solvers.uniform_return(small_mdp)
     assert solvers.baseline_return(small_mdp.replace(baseline="zero")) == 0.0
     assert sol.expected_return > solvers.uniform_return(small_mdp)
+
+
+def _returns_by_enumeration(mdp: TabularMDP) -> np.ndarray:
+    """The true return of every deterministic time-varying policy a[t, s] (A^(H S) of them), by backward
+    evaluation written here: V_t(s) = R(s, a) + gamma sum_s2 P(s, a, s2) V_{t+1}(s2), return start . V_0."""
+    S, A, H = mdp.n_states, mdp.n_actions, int(mdp.horizon)
+    R = np.broadcast_to(mdp.reward[:, None], (S, A)) if mdp.reward.ndim == 1 else mdp.reward
+    acts = np.array(np.meshgrid(*[np.arange(A)] * (H * S), indexing="ij")).reshape(H * S, -1).T
+    acts = acts.reshape(-1, H, S)  # (N, H, S)
+    V = np.zeros((acts.shape[0], S))
+    rows = np.arange(S)
+    for t in range(H - 1, -1, -1):
+        a = acts[:, t, :]  # (N, S)
+        V = R[rows, a] + mdp.gamma * np.einsum("nst,nt->ns", mdp.P[rows, a], V)
+    return V @ mdp.start
+
+
+def _return_of(mdp: TabularMDP, pi: np.ndarray) -> float:
+    """Backward evaluation (written here) of a time-varying stochastic policy pi[t, s, a]."""
+    R = np.broadcast_to(mdp.reward[:, None], pi.shape[1:]) if mdp.reward.ndim == 1 else mdp.reward
+    V = np.zeros(mdp.n_states)
+    for t in range(pi.shape[0] - 1, -1, -1):
+        V = (pi[t] * (R + mdp.gamma * mdp.P @ V)).sum(axis=1)
+    return float(mdp.start @ V)
+
+
+@pytest.mark.parametrize(("seed", "S", "A", "H", "gamma", "state_reward"), [
+    (0, 3, 2, 4, 0.9, True), (1, 2, 3, 4, 1.0, False), (2, 3, 2, 4, 0.5, False), (3, 4, 2, 3, 0.99, True),
+])
+def test_e_star_against_brute_force_optimum(seed, S, A, H, gamma, state_reward) -> None:
+    """E* (soft VI at inverse temperature 250) is within the entropy bound of the hard optimum found by
+    enumerating every deterministic time-varying policy, and beats every random stochastic policy up to
+    that bound: 0 <= J_max - E* <= log(A)/250 * sum_{t<H} gamma^t, and E* >= J(pi) - the same bound."""
+    rng = np.random.default_rng(seed)
+    m = random_tabular_mdp(rng, n_states=S, n_actions=A, horizon=H, gamma=gamma, state_reward=state_reward)
+    J = _returns_by_enumeration(m)
+    assert J.size == A ** (H * S)
+    J_max = J.max()
+    bound = np.log(A) / 250.0 * solvers.total_mass(gamma, H)
+    E_star = solvers.optimal_return(m)
+    assert J_max - bound <= E_star <= J_max + 1e-12
+    assert J_max - np.median(J) > 10 * bound  # the bound is tight compared with the spread of returns
+    random_pis = rng.dirichlet(np.full(A, 0.3), size=(200, H, S))  # (200, H, S, A)
+    J_rand = np.array([_return_of(m, p) for p in random_pis])
+    assert J_rand.max() <= J_max + 1e-12  # the enumeration is the optimum (a check of the check)
+    assert np.all(E_star >= J_rand - bound)
 
 
 # ----------------------------------------------------------------- properties

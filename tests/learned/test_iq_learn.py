@@ -7,7 +7,7 @@ import pytest
 
 from reward_privacy import solvers
 from reward_privacy.observers import iq_learn
-from reward_privacy.rollout import sample_trajectories
+from reward_privacy.rollout import Trajectories, sample_trajectories
 
 from .helpers import grid_mdp, normalised_rollout
 
@@ -48,18 +48,54 @@ def test_negative_control_expert_of_minus_r(mdp) -> None:
     assert normalised_rollout(mdp, res.reward) < 0.2
 
 
-def test_recovered_reward_is_q_minus_gamma_pv(mdp) -> None:
-    # The reward is an inverse Bellman map of some Q: with V = alpha lse(Q/alpha), r + gamma P V = Q,
-    # so the soft VI of r at the same temperature reproduces Q's policy; check via a tabular fit:
-    # Q = r + gamma P V must have a fixed point equal to the discounted soft VI of r / alpha.
-    tr = sample_trajectories(mdp, solvers.uniform_policy(mdp), 10, np.random.default_rng(5))
-    res = iq_learn.fit(mdp, tr, seed=0, model="tabular", n_updates=200)
-    alpha = res.diagnostics["alpha"]
-    V, Q, _ = solvers.soft_vi_discounted(mdp, res.reward, inverse_temperature=1.0 / alpha)
-    # Q from soft VI (units r/alpha) times alpha is a Q with r = Q - gamma P alpha lse(Q/alpha): unique.
-    Qa = alpha * Q
-    Va = alpha * V
-    np.testing.assert_allclose(Qa - mdp.gamma * np.einsum("sat,t->sa", mdp.P, Va), res.reward, atol=1e-8)
+def _soft_policy(mdp, reward: np.ndarray, alpha: float) -> np.ndarray:
+    """The discounted soft-optimal policy (S, A) of ``reward`` at temperature ``alpha`` (IQ-Learn's policy class)."""
+    return solvers.soft_vi_discounted(mdp, reward, inverse_temperature=1.0 / alpha)[2]
+
+
+def _chi2_objective(mdp, reward: np.ndarray, alpha: float, tr) -> float:
+    """IQ-Learn's full-batch chi^2 loss on the demonstrations, for the soft Q whose inverse Bellman map is
+    ``reward`` (Q = alpha * soft-VI Q of reward/alpha; d = 0 on every transition)."""
+    V, Q, _ = solvers.soft_vi_discounted(mdp, reward, inverse_temperature=1.0 / alpha)
+    Q, V = alpha * Q, alpha * V
+    s, a, s2 = tr.states[:, :-1].ravel(), tr.actions.ravel(), tr.states[:, 1:].ravel()
+    y = mdp.gamma * V[s2]
+    td = Q[s, a] - y
+    return float(-td.mean() + (V[s] - y).mean() + (td**2).mean() / (4.0 * alpha))
+
+
+def test_recovered_reward_reproduces_the_expert_policy(mdp) -> None:
+    # The expert IQ-Learn's model assumes: discounted soft-optimal at temperature alpha = 1/20 (the default
+    # alpha 0.05). With 50 demonstrations the recovered reward's soft-optimal policy must be close to the
+    # expert's on the visited states; the control (same states, actions shuffled across all steps, so
+    # the action marginal is kept but the state-action link is broken) must not be.
+    alpha = 0.05
+    _, _, expert = solvers.soft_vi_discounted(mdp, inverse_temperature=1.0 / alpha)
+    tr = sample_trajectories(mdp, expert, 50, np.random.default_rng(1))
+    shuffled = np.random.default_rng(0).permutation(tr.actions.ravel()).reshape(tr.actions.shape)
+    control = Trajectories(tr.states, shuffled)
+    w = np.bincount(tr.states[:, :-1].ravel(), minlength=mdp.n_states).astype(float)  # visits (S,)
+    seen = w > 0
+
+    def tv(pi: np.ndarray) -> float:  # visit-weighted total variation to the expert
+        return float(w @ (0.5 * np.abs(pi - expert).sum(axis=1)) / w.sum())
+
+    fit = iq_learn.fit(mdp, tr, seed=0, model="tabular")
+    ctl = iq_learn.fit(mdp, control, seed=0, model="tabular")
+    pi_fit, pi_ctl = _soft_policy(mdp, fit.reward, alpha), _soft_policy(mdp, ctl.reward, alpha)
+    tv_fit, tv_ctl, tv_uniform = tv(pi_fit), tv(pi_ctl), tv(solvers.uniform_policy(mdp))
+    assert tv_uniform > 0.4  # the expert is far from uniform: the check has room to fail
+    assert tv_fit <= 0.06, (tv_fit, tv_ctl)  # measured 0.02
+    assert tv_fit <= 0.5 * tv_ctl, (tv_fit, tv_ctl)  # measured control 0.13
+    agree_fit = np.mean(pi_fit[seen].argmax(1) == expert[seen].argmax(1))
+    agree_ctl = np.mean(pi_ctl[seen].argmax(1) == expert[seen].argmax(1))
+    assert agree_fit >= 0.8 and agree_ctl <= 0.6, (agree_fit, agree_ctl)  # measured 0.88 / 0.42
+    # The fit lowers its own objective, evaluated here on all the demonstrations from the returned reward:
+    # well below the tabular init (Q = 0, i.e. the reward -gamma alpha log A everywhere).
+    q0_reward = np.full((mdp.n_states, mdp.n_actions), -mdp.gamma * alpha * np.log(mdp.n_actions))
+    l_fit, l_init = _chi2_objective(mdp, fit.reward, alpha, tr), _chi2_objective(mdp, q0_reward, alpha, tr)
+    assert l_init == pytest.approx(alpha * np.log(4) + (mdp.gamma * alpha * np.log(4)) ** 2 / (4 * alpha))
+    assert l_fit <= 0.6 * l_init, (l_fit, l_init)  # measured 0.030 vs 0.069
 
 
 def test_seeded_and_batched_equals_single(mdp) -> None:

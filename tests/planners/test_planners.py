@@ -361,3 +361,14 @@ def test_fast_batched_solver_matches_loop_reference_sparse():
     assert solvers.transition_ops(mdp).sparse
     _check_against_loops(mdp, np.random.default_rng(1).normal(size=(3, 12, 3)), 250.0)
     _check_against_loops(mdp, np.random.default_rng(2).normal(size=(2, 12, 3)), 1.0)
+
+
+def test_loop_reference_catches_a_perturbed_solver(monkeypatch):
+    """The comparison above has teeth: a 0.1 % error in the inverse temperature fails it."""
+    import reward_privacy.planners._fast as fast
+
+    exact = fast.soft_vi_occupancy
+    monkeypatch.setattr(fast, "soft_vi_occupancy", lambda m, r, beta: exact(m, r, beta * 1.001))
+    mdp = random_tabular_mdp(np.random.default_rng(3), n_states=4, n_actions=2, horizon=5)
+    with pytest.raises(AssertionError):
+        _check_against_loops(mdp, np.random.default_rng(4).normal(size=(2, 4, 2)), 1.0)
