@@ -94,3 +94,35 @@ def describe(entry: dict[str, Any]) -> str:
                      f"`{e['file']}` where {where}{'' if e.get('r_min') is None else ', r >= ' + str(e['r_min'])})]")
     label = "**established**" if entry["status"] == "established" else "**argued**"
     return f"{label}: " + " ".join(parts)
+
+
+def render_deviations(cells: pd.DataFrame, deviations: dict[str, Any], tolerance: dict[str, float]) -> str:
+    """DEVIATIONS.md from ``replication.cell_table`` output and the known_deviations entries."""
+    out = cells[cells["verdict"] != "within"]
+    n, k = len(cells), int((cells["verdict"] == "within").sum())
+    est = sum(1 for c in out.itertuples() if deviations.get(f"{c.table}-{c.env}-{c.row}-{c.metric}", {})
+              .get("status") == "established")
+    tol = ", ".join(f"{m} {t:.2f}" for m, t in tolerance.items())
+    lines = [
+        "# Deviations from the published numbers",
+        "",
+        f"The paper profile's tables (`config/paper.yaml`, `make reproduce`) against every published cell of",
+        f"`targets.yaml` (tolerance: {tol}): **{k} of {n} cells are within tolerance**. Each of the {len(out)}",
+        "others is a strict xfail in `tests/replication/known_deviations.yaml` with its reason, labelled",
+        f"**established** ({est}: every number it quotes is a statistic of a committed file, recomputed by",
+        "`tests/replication/test_deviation_evidence.py`) or **argued** (no committed measurement backs it).",
+        "Nothing was tuned towards a printed number. Where a protocol switch moves a cell across the band",
+        "(`paper_tables/PROTOCOL.md`), the verdict says so.",
+        "",
+        "| test id | ours [95% CI] n | paper | diff | verdict | reason |",
+        "|---|---|---|---|---|---|",
+    ]
+    for c in out.itertuples():
+        cid = f"{c.table}-{c.env}-{c.row}-{c.metric}"
+        entry = deviations.get(cid)
+        if isinstance(entry, str):
+            entry = {"status": "argued", "reason": entry}
+        reason = describe(entry) if isinstance(entry, dict) else "**undocumented**"
+        lines.append(f"| `{cid}` | {c.ours:.3f} [{c.ci_low:.3f}, {c.ci_high:.3f}] n={c.n_seeds} | {c.paper:.2f} | "
+                     f"{c.diff:+.3f} | {c.verdict} | {reason} |")
+    return "\n".join(lines) + "\n"

@@ -258,7 +258,11 @@ def python_exe(wildcards):
 
 TABLES = list(config["tables"])
 FIGURES = ["fig2_dqfn_reward_vs_noise", "fig3_occupancy_four_rooms", "fig4_vs_iq_learn", "fig5_vs_mce_irl",
-           "fig6_deception_aware", "figA_mm_modes", "figA_mmbe_mix", "figA_entropy", "figA_envs"]
+           "fig6_deception_aware", "figA_mm_modes", "figA_mmbe_mix", "figA_entropy", "figA_envs",
+           "figA_replication", "figA_observer_strength"]
+REPLICATION_TABLES = [f"paper_tables/{t}.csv" for t in ("table1_vs_dqfn", "table3_vs_meir", "table4_anti_rewards")]
+LIB_REPLICATION = LIB_PLOT + lib("replication")
+DOC_REPORTS = [f"docs/reports/{r}.html" for r in ["replication", "observer_strength"]]  # rendered copies a reader opens
 REPORTS = ["replication", "observer_strength"]
 
 
@@ -278,8 +282,9 @@ def all_summaries():
 def get_paper_targets():
     """Everything `snakemake` builds by default: tables, figures, claims, provenance, reports."""
     return [*table_files(), *figure_files(), "paper_tables/claims.md", "paper_tables/PROVENANCE.md",
-            "paper_tables/PROTOCOL.md", "paper_tables/protocol_effects.csv",
-            *committed_run_files(), *[f"results/reports/{r}.html" for r in REPORTS]]
+            "paper_tables/PROTOCOL.md", "paper_tables/protocol_effects.csv", "paper_tables/DEVIATIONS.md",
+            *committed_run_files(), "paper_tables/observer_strength.csv", "paper_tables/observer_strength.md",
+            *[f"results/reports/{r}.html" for r in REPORTS], *DOC_REPORTS]
 
 
 def committed_run_files():
@@ -301,3 +306,20 @@ def protocol_plans():
 
 def protocol_params(wildcards):
     return {"protocol": dict(PROTOCOL), "table3_rows": dict(config["tables"]["table3_vs_meir"]["rows"])}
+
+
+# ------------------------------------------------------------------ figure and report inputs
+def fig3_figure_inputs(wildcards):
+    """Figure 3's occupancy table, the MDP it is drawn on (walls, doors, room rewards) and the
+    dqfn_compare JSON of the same run (E_min = E_dp, E*, E_hat, each policy's return)."""
+    f = fig3_inputs(wildcards)
+    return {"occ": "results/aggregate/fig3_occupancy.csv", "mdp": f["mdp"],
+            "meta": f["occ"][: -len(".npz")] + ".json"}
+
+
+def replication_report_extras(wildcards):
+    """The replication scatter and protocol_effects.csv, once figA_replication is a paper target (FIGURES in
+    common.smk); before that the report renders without them (nothing would make protocol_effects.csv)."""
+    if "figA_replication" not in FIGURES:
+        return {}
+    return {"scatter": "figures/figA_replication.png", "protocol": "paper_tables/protocol_effects.csv"}

@@ -1,3 +1,4 @@
+# Figures from aggregated tables (results/aggregate/, paper_tables/); Figure 3 also reads its MDP and run JSON.
 rule fig2:
     input:
         curve="results/aggregate/dqfn_noise_curve.csv",
@@ -12,7 +13,7 @@ rule fig2:
 
 rule fig3:
     input:
-        occ="results/aggregate/fig3_occupancy.csv",
+        unpack(fig3_figure_inputs),
         lib=LIB_PLOT,
     output:
         report(multiext("figures/fig3_occupancy_four_rooms", ".pdf", ".png"), caption="../report/figures.rst", category="Figures"),
@@ -73,3 +74,49 @@ rule figA_envs:
         "results/benchmarks/figures/figA_envs.tsv"
     script:
         "../scripts/figA_envs.py"
+
+
+rule figA_replication:
+    """Every published cell (Tables 1, 3, 4): paper vs ours with our 95% interval, the tolerance band, and
+    the verdict (within / documented deviation / protocol effect / unexplained)."""
+    input:
+        tables=REPLICATION_TABLES,
+        deviations=src("tests/replication/known_deviations.yaml"),
+        protocol="paper_tables/protocol_effects.csv",
+        lib=LIB_REPLICATION,
+    output:
+        report(multiext("figures/figA_replication", ".pdf", ".png"), caption="../report/figures.rst", category="Figures"),
+    log:
+        "logs/figures/figA_replication.log",
+    script:
+        "../scripts/figA_replication.py"
+
+
+rule figA_observer_strength:
+    """The same MEIR / MM (tau-KL) policies against weak and strong observers: |Pearson|, EPIC, observer's
+    return and fit convergence, mean with 95% interval (paper_tables/observer_strength.csv)."""
+    input:
+        table="paper_tables/observer_strength.csv",
+        lib=LIB_REPLICATION,
+    output:
+        report(multiext("figures/figA_observer_strength", ".pdf", ".png"), caption="../report/figures.rst", category="Figures"),
+    log:
+        "logs/figures/figA_observer_strength.log",
+    script:
+        "../scripts/figA_observer_strength.py"
+
+
+rule observer_strength_table:
+    """paper_tables/observer_strength.{csv,md}: env x algorithm x observer, mean |Pearson|, EPIC, rollout
+    with 95% intervals, n_seeds and the share of converged observer fits (strength experiment). Kept here,
+    next to its figure (tables.smk belongs to the lead during the run)."""
+    input:
+        summary="results/aggregate/strength_summary.csv",
+        lib=LIB_AGG + lib("replication"),
+    output:
+        csv="paper_tables/observer_strength.csv",
+        md="paper_tables/observer_strength.md",
+    log:
+        "logs/tables/observer_strength.log",
+    script:
+        "../scripts/observer_strength_table.py"

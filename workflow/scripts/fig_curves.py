@@ -2,7 +2,8 @@
 
 x = r (E_min normalised); y = returns normalised to [0, 1]: the private policy's own return and the true
 return of the observer's optimal policy for its recovered reward; dashed diagonal = reward threshold;
-bands = 95% bootstrap intervals over seeds.
+bands = 95% bootstrap intervals over seeds. Figure 6: each panel's title and the legend name its
+deception-aware observer (IRL^max on the grid worlds, IRL^random on Random MDP and Cyber Security).
 """
 import sys
 
@@ -38,16 +39,15 @@ def panel(ax, df, env, series, title):
     ax.set_ylim(-0.05, 1.05)
 
 
-def curve_figure(frames, series_fn, stem):
-    """frames: list of (curves DataFrame, env); one panel each."""
+def curve_figure(frames, series_fn, stem, title_fn=None):
+    """frames: list of (curves DataFrame, env); one panel each; one legend with every panel's labels."""
     n = max(len(frames), 1)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.0), squeeze=False)
     for ax, (df, env) in zip(axes[0], frames, strict=False):
-        panel(ax, df, env, series_fn(df, env), env)
+        panel(ax, df, env, series_fn(df, env), title_fn(df, env) if title_fn else env)
     if not frames:
         axes[0][0].text(0.5, 0.5, "no runs in this profile", ha="center")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 5), bbox_to_anchor=(0.5, -0.12))
+    plotting.figure_legend(fig, axes[0])
     fig.tight_layout()
     plotting.savefig(fig, stem)
 
@@ -60,6 +60,17 @@ def meir_vs_mm(observer):
             out.append((algo, observer, "rollout", f"{OBS[observer]} on {LABEL[algo]}", ":"))
         return out
     return series
+
+
+def aware_observers(df, env):
+    """The deception-aware observers of an env's panel (IRL^max / IRL^random), plain MCE-IRL excluded."""
+    return [o for o in sorted(df[df["env"] == env]["observer"].unique()) if o and o != "mce_paper"]
+
+
+def deceived_title(df, env):
+    """Figure 6's panel title: the env and its deception-aware observer."""
+    obs = aware_observers(df, env)
+    return f"{env}: observer {', '.join(OBS.get(o, o) for o in obs)}" if obs else env
 
 
 def deceived(df, env):
@@ -86,7 +97,7 @@ def main(sm) -> None:
     iq, mce, dmax, drand, mb = (load(p) for p in sm.input.curves)
     curve_figure(envs_of(iq), meir_vs_mm("iq_learn"), sm.output[0][: -len(".pdf")])
     curve_figure(envs_of(mce), meir_vs_mm("mce_paper"), sm.output[2][: -len(".pdf")])
-    curve_figure(envs_of(dmax) + envs_of(drand), deceived, sm.output[4][: -len(".pdf")])
+    curve_figure(envs_of(dmax) + envs_of(drand), deceived, sm.output[4][: -len(".pdf")], deceived_title)
     curve_figure(envs_of(mb), mmbe, sm.output[6][: -len(".pdf")])
 
 
