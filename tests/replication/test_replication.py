@@ -34,7 +34,7 @@ def cells():
                     cid = f"{name}-{env}-{algo}-{metric}"
                     marks = [pytest.mark.replication]
                     if cid in DEVIATIONS:
-                        marks.append(pytest.mark.xfail(strict=True, reason=DEVIATIONS[cid]))
+                        marks.append(pytest.mark.xfail(strict=True, reason=DEVIATIONS[cid]["reason"]))
                     out.append(pytest.param(name, env, algo, metric, float(value), id=cid, marks=marks))
     return out
 
