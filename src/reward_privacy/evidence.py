@@ -8,7 +8,8 @@ number backs) and, when established, ``evidence``: a list of measurements, each 
      stat: share, value: 0.04, tol: 0.005, text: "fits that met their stopping rule"}
 
 ``stat`` is one of :data:`STATS` over the rows of ``file`` that match ``where`` (and ``r >= r_min``):
-``mean`` / ``min`` / ``max`` of ``value`` (runs tables) or of ``mean`` (summary tables: one cell), ``share``
+``mean`` / ``min`` / ``max`` of ``value`` (runs tables) or of ``mean`` (summary tables: one cell; another
+column with ``column: ci_high``), ``share``
 and ``count`` of rows with ``value > 0.5`` (0/1 flags), ``n`` (rows), ``n_seeds`` (distinct seeds).
 """
 
@@ -59,7 +60,9 @@ def measure(spec: dict[str, Any], root: str | Path = ".") -> float:
         raise ValueError(f"stat: {stat!r} is unknown; expected one of {STATS}")
     df = pd.read_csv(Path(root) / spec["file"], keep_default_na=False, na_values=[""])
     rows = _rows(df, dict(spec.get("where", {})), spec.get("r_min"))
-    col = "value" if "value" in rows.columns else "mean"
+    col = spec.get("column", "value" if "value" in rows.columns else "mean")
+    if col not in rows.columns:
+        raise ValueError(f"column: {col!r} is not in {spec['file']} (columns {list(rows.columns)})")
     v = rows[col].to_numpy(dtype=float) if len(rows) else np.array([])
     if stat == "n":
         return float(len(rows))
@@ -98,8 +101,11 @@ def describe(entry: dict[str, Any]) -> str:
 
 def render_deviations(cells: pd.DataFrame, deviations: dict[str, Any], tolerance: dict[str, float]) -> str:
     """DEVIATIONS.md from ``replication.cell_table`` output and the known_deviations entries."""
-    out = cells[cells["verdict"] != "within"]
-    n, k = len(cells), int((cells["verdict"] == "within").sum())
+    tol_c = cells["metric"].map(tolerance).astype(float)
+    inside = (cells["ours"] - cells["paper"]).abs() <= tol_c  # exactly the replication suite's test
+    out = cells[~inside]
+    n, k = len(cells), int(inside.sum())
+    moved = cells[inside & (cells["verdict"] == "protocol")]
     est = sum(1 for c in out.itertuples() if deviations.get(f"{c.table}-{c.env}-{c.row}-{c.metric}", {})
               .get("status") == "established")
     tol = ", ".join(f"{m} {t:.2f}" for m, t in tolerance.items())
@@ -113,6 +119,10 @@ def render_deviations(cells: pd.DataFrame, deviations: dict[str, Any], tolerance
         "`tests/replication/test_deviation_evidence.py`) or **argued** (no committed measurement backs it).",
         "Nothing was tuned towards a printed number. Where a protocol switch moves a cell across the band",
         "(`paper_tables/PROTOCOL.md`), the verdict says so.",
+        "",
+        f"Within tolerance only because the paper profile follows the authors' protocol ({len(moved)}): "
+        + (", ".join(f"`{c.table}-{c.env}-{c.row}-{c.metric}` ({c.protocol_switch})" for c in moved.itertuples())
+           or "none") + ".",
         "",
         "| test id | ours [95% CI] n | paper | diff | verdict | reason |",
         "|---|---|---|---|---|---|",

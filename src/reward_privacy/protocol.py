@@ -134,7 +134,7 @@ def point_delta(now: pd.DataFrame, before: pd.DataFrame, *, switch: str, algorit
             return s["value"].to_numpy(dtype=float)
 
         a, b = pick(now), pick(before)
-        if a.size and b.size:
+        if a.size and b.size and abs(float(b.mean() - a.mean())) > 1e-9:
             out.append({"switch": switch, "table": f"figure point r = {r:g} (not in any table)", "env": env,
                         "row": algorithm, "metric": metric, "paper_profile_value": float(a.mean()),
                         "alternative_value": float(b.mean()), "delta": float(b.mean() - a.mean()),

@@ -61,9 +61,13 @@ def test_committed_runs_rerun_from_scratch(tmp_path: Path) -> None:
     assert runs.exists(), f"{runs} is missing: run `make reproduce` and commit paper_tables/"
     committed = pd.read_csv(runs, keep_default_na=False, na_values=[""])
     cfg = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())
-    env, seed = "frozen_lake_5x5", int(cfg["experiments"]["mce"]["envs"]["frozen_lake_5x5"][0])
+    # seed 0, and seed 3, which the kl_skip_check switch keeps (its tau-KL E- lies above E_hat, so the
+    # consistent check would skip it) and whose r = 0.5 point lies below E- (the slack, lambda -> 0 path)
+    env, seeds = "frozen_lake_5x5", [0, 3]
+    assert set(seeds) <= set(cfg["experiments"]["mce"]["envs"][env])
+    assert cfg["protocol"]["kl_skip_check"] == "rho_star"
     cfg["grid"]["fractions"] = [0.5, 1.0]
-    cfg["experiments"] = {k: {**x, "envs": {env: [seed]}, "algorithms": ["meir", "mm_tau_kl"]}
+    cfg["experiments"] = {k: {**x, "envs": {env: seeds}, "algorithms": ["meir", "mm_tau_kl"]}
                           for k, x in cfg["experiments"].items() if k == "mce"}
     path = tmp_path / "sample.yaml"
     path.write_text(yaml.safe_dump(cfg))
@@ -77,4 +81,7 @@ def test_committed_runs_rerun_from_scratch(tmp_path: Path) -> None:
     merged = fresh.merge(committed, on=keys, suffixes=("_fresh", "_committed"), how="left")
     assert len(merged) == len(fresh) > 0
     assert merged["value_committed"].notna().all(), "committed runs lack some of the rerun's rows"
+    assert set(fresh["seed"]) == set(seeds)
     assert (merged["value_fresh"] - merged["value_committed"]).abs().max() <= 1e-6
+    slack = merged[(merged["seed"] == 3) & (merged["algorithm"] == "mm_tau_kl") & (merged["metric"] == "below_e_minus")]
+    assert (slack["value_fresh"] == 1.0).any()  # the switch-touched seed exercises the slack path
