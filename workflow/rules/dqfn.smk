@@ -1,6 +1,7 @@
 rule dqfn_train:
     """DQN with functional noise at every noise level, trained in lockstep (dqfn_batched.train_batch):
     greedy policies and their exact occupancies."""
+    priority: 30  # longest jobs (up to ~140 s) first, so they do not form the tail
     input:
         unpack(dqfn_mdp),
         lib=LIB_DQFN,
@@ -19,6 +20,7 @@ rule dqfn_train:
 
 rule dqfn_compare:
     """MM (and MEIR) at E_min = E_dp, and MCE-IRL on DQFN's, MM's and MEIR's occupancies."""
+    priority: 25  # their successors, next
     input:
         unpack(dqfn_mdp),
         dqfn="results/dqfn/{denv}/sigma_{sigma}/seed_{seed}.npz",

@@ -1,5 +1,6 @@
 rule observe:
     """Fit one observer to all constraint points of one private-policy file and score the rewards."""
+    priority: 10  # before tables and figures
     input:
         mdp="results/mdps/{env}/seed_{seed}.npz",
         ref="results/mdps/{env}/seed_{seed}_ref.npz",

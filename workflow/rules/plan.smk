@@ -1,5 +1,6 @@
 rule plan:
     """All constraint points of one (env, seed, algorithm) at once (planners.plan_grid)."""
+    priority: 20  # plans unlock the observe jobs
     input:
         mdp="results/mdps/{env}/seed_{seed}.npz",
         ref="results/mdps/{env}/seed_{seed}_ref.npz",
