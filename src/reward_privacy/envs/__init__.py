@@ -15,6 +15,9 @@ Base names and their parameters:
 Paper aliases (the keys of ``targets.yaml``): ``frozen_lake_5x5``, ``frozen_lake_10x10``,
 ``four_rooms_9x9`` (room_size 4), ``four_rooms_13x13`` (room_size 6), ``cyber_security``
 (= ``cyber_mtd``); ``random_mdp`` is its own alias.
+
+Continuous-state tasks have their own type and registry: ``make_task(name, seed) -> ContinuousTask``
+and ``task_names()`` (:mod:`.tasks`).
 """
 
 from __future__ import annotations
@@ -25,8 +28,9 @@ from typing import Any
 from ..mdp import TabularMDP
 from . import cyber_mtd, four_rooms, four_rooms_minigrid, frozen_lake, random_mdp
 from .four_rooms_minigrid import render_four_rooms
+from .tasks import ContinuousTask, make_task, task_names
 
-__all__ = ["ALIASES", "BASE_NAMES", "make", "names", "render_four_rooms"]
+__all__ = ["ALIASES", "BASE_NAMES", "ContinuousTask", "make", "make_task", "names", "render_four_rooms", "task_names"]
 
 _BUILDERS: dict[str, tuple[Callable[..., TabularMDP], tuple[str, ...]]] = {
     "random_mdp": (random_mdp.random_mdp, ("n_states", "n_actions")),
