@@ -14,6 +14,9 @@ Rooms 13x13 with B = 11, ``benchmarks/bench_observers.py``):
   (at least 4 slots; padding has probability 0 and points at a sink row of its own), so with K = 4 the
   successor sums are unrolled and every inner loop is a branch-free loop over b that the compiler
   vectorises;
+- with K = 4 the policy is stored in action slabs (``pi[t, a, s, b]``) and the softmax of a step runs
+  over whole (s, b) slabs (:func:`_softmax_slab`): with B = 11 runs a loop over b alone is too short
+  for the vector units (1.2-1.3x faster than per-state loops, the same bits: ``test_mce_kernel_bits``);
 - ``exp`` and ``log`` are polynomials (:func:`_exp_nonpos`, :func:`_log_1_to_a`), one flat pass per
   step, because libm's scalar calls stop vectorisation; both are within a few ulp of numpy on the ranges
   used (``exp`` on ``x <= 0``, ``log`` on ``[1, A]``). The summation orders are those of the plain
@@ -206,22 +209,56 @@ def _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn):  # pragma: no cover (compil
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
+def _softmax_slab(q, xs, mxs, zs, lz, ib, ib_s, Vn):  # pragma: no cover (compiled)
+    """:func:`_softmax_step` on action slabs: ``q`` (A, n) holds ``Q[t]`` with ``n = S*B`` flat (s, b)
+    entries per action; ``q <- pi_t`` in place and ``Vn[i] <- logsumexp_a q[:, i]`` for i < n.
+
+    The same operations on every entry, in the same order over a (so the same numbers), but each
+    loop runs over all n entries of a slab instead of over the B runs of one state: the loops stay
+    long enough to be vectorised when B is small."""
+    A, n = q.shape
+    for i in range(n):
+        mxs[i] = -np.inf
+    for a in range(A):
+        for i in range(n):
+            mxs[i] = max(mxs[i], q[a, i])
+    for a in range(A):
+        for i in range(n):
+            xs[a, i] = q[a, i] - mxs[i]
+    _exp_nonpos(xs.reshape(A * n), q.reshape(A * n), ib)
+    for i in range(n):
+        zs[i] = 0.0
+    for a in range(A):
+        for i in range(n):
+            zs[i] += q[a, i]
+    for a in range(A):
+        for i in range(n):
+            q[a, i] /= zs[i]
+    _log_1_to_a(zs, lz, ib_s)
+    for i in range(n):
+        Vn[i] = mxs[i] + lz[i]
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
 def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pragma: no cover (compiled)
-    """:func:`_occupancy_kernel` for at most 4 successors per (s, a) (``nxt``, ``prob`` padded to 4).
+    """:func:`_occupancy_kernel` for at most 4 successors per (s, a) (``nxt``, ``prob`` padded to 4),
+    with ``pi`` (H, A, S, B) (action slabs, for :func:`_softmax_slab`).
 
     The successor sums are written out (same order, so the same numbers); every inner loop is over b
-    only, and exp is one flat pass over the step's (S, A, B) slab.
+    or over a whole (s, b) slab, and exp is one flat pass over the step's (A, S, B) block.
     """
     S, B = r.shape
+    n = S * B
     Vn = np.zeros((S + 4, B))  # rows S..S+3: the padding's sinks (0, never read with weight != 0)
-    zs = np.empty((S, B))
-    mxs = np.empty((S, B))
-    lz = np.empty(S * B)
-    ib_s = np.empty(S * B, dtype=np.int64)
-    ib = np.empty(S * A * B, dtype=np.int64)
-    xs = np.empty((S, A, B))
+    Vflat = Vn.reshape((S + 4) * B)
+    zs = np.empty(n)
+    mxs = np.empty(n)
+    lz = np.empty(n)
+    ib_s = np.empty(n, dtype=np.int64)
+    ib = np.empty(A * n, dtype=np.int64)
+    xs = np.empty((A, n))
     for t in range(H - 1, -1, -1):
-        q = pi[t]  # (S, A, B): Q[t], then pi_t in place
+        q = pi[t]  # (A, S, B): Q[t], then pi_t in place
         last = t == H - 1
         for s in range(S):
             for a in range(A):
@@ -230,12 +267,12 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
                 p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
                 if last:
                     for b in range(B):
-                        q[s, a, b] = r[s, b] + gamma * 0.0
+                        q[a, s, b] = r[s, b] + gamma * 0.0
                 else:
                     for b in range(B):
                         acc = (((0.0 + p0 * Vn[j0, b]) + p1 * Vn[j1, b]) + p2 * Vn[j2, b]) + p3 * Vn[j3, b]
-                        q[s, a, b] = r[s, b] + gamma * acc
-        _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn)
+                        q[a, s, b] = r[s, b] + gamma * acc
+        _softmax_slab(q.reshape(A, n), xs, mxs, zs, lz, ib, ib_s, Vflat)
     d = np.empty((S, B))
     dn = np.empty((S + 4, B))  # rows S..S+3: the padding's sinks
     for s in range(S):
@@ -254,7 +291,7 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
                 j0, j1, j2, j3 = nxt[row, 0], nxt[row, 1], nxt[row, 2], nxt[row, 3]
                 p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
                 for b in range(B):
-                    x = d[s, b] * pt[s, a, b]
+                    x = d[s, b] * pt[a, s, b]
                     dn[j0, b] += x * p0
                     dn[j1, b] += x * p1
                     dn[j2, b] += x * p2
@@ -367,13 +404,14 @@ class LearnerOccupancy:
         n = self.H * self.S * self.A * B
         if self._work.size < n:  # reused across calls (B only shrinks during a fit)
             self._work = np.empty(n)
-        pi = self._work[:n].reshape(self.H, self.S, self.A, B)
+        slabs = not self.dense and self.nxt.shape[1] == 4  # the unrolled kernel: pi[t, a, s, b]
+        pi = self._work[:n].reshape((self.H, self.A, self.S, B) if slabs else (self.H, self.S, self.A, B))
         out = np.empty((self.S, B))
         rT = np.ascontiguousarray(r[:, self.live].T)
         if self.dense:
             _occupancy_kernel_dense(self.Pf, self.PfT, rT, self.start, self.gamma, self.H, self.terms, self.A, pi,
                                     out)
-        elif self.nxt.shape[1] == 4:
+        elif slabs:
             _occupancy_kernel4(self.nxt, self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out)
         else:
             _occupancy_kernel(np.where(self.nxt >= self.S, 0, self.nxt), self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out)

@@ -107,20 +107,23 @@ def params_from_state_dicts(states: Sequence[Mapping[str, Any]]) -> dict[str, to
 
 
 def _forward(p: dict[str, torch.Tensor], phi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """``(r (B, S), pre (B, S, Hd))`` of the batched MLP on features ``phi`` (S, F)."""
-    pre = torch.matmul(phi, p["W1"].transpose(1, 2)) + p["b1"][:, None, :]  # (B, S, Hd)
-    r = torch.bmm(torch.relu(pre), p["W2"].transpose(1, 2))[..., 0] + p["b2"]  # (B, S)
-    return r, pre
+    """``(r (B, S), h (B, S, Hd))`` of the batched MLP on features ``phi`` (S, F); ``h`` the hidden ReLU
+    output (``h > 0`` exactly where the pre-activation is)."""
+    h = torch.matmul(phi, p["W1"].transpose(1, 2))
+    h.add_(p["b1"][:, None, :]).relu_()  # (B, S, Hd), in place: the same values as relu(pre)
+    r = torch.bmm(h, p["W2"].transpose(1, 2))[..., 0] + p["b2"]  # (B, S)
+    return r, h
 
 
 def _backward(
-    p: dict[str, torch.Tensor], phi: torch.Tensor, pre: torch.Tensor, w: torch.Tensor
+    p: dict[str, torch.Tensor], phi: torch.Tensor, h: torch.Tensor, w: torch.Tensor
 ) -> dict[str, torch.Tensor]:
-    """Gradient of ``sum_b w[b] . r_b`` w.r.t. each run's weights (``w`` (B, S) = dLoss/dr)."""
-    h = torch.relu(pre)
+    """Gradient of ``sum_b w[b] . r_b`` w.r.t. each run's weights (``w`` (B, S) = dLoss/dr; ``h`` the
+    hidden output of :func:`_forward`)."""
     g_W2 = torch.bmm(w[:, None, :], h)  # (B, 1, Hd)
     g_b2 = w.sum(dim=1, keepdim=True)  # (B, 1)
-    d_pre = (w[:, :, None] * p["W2"]) * (pre > 0)  # (B, S, Hd)
+    d_pre = w[:, :, None] * p["W2"]  # (B, S, Hd), then times the ReLU mask (1.0 / 0.0) in place
+    d_pre.mul_(h > 0)
     g_W1 = torch.matmul(d_pre.transpose(1, 2), phi)  # (B, Hd, F)
     g_b1 = d_pre.sum(dim=1)  # (B, Hd)
     return {"W1": g_W1, "b1": g_b1, "W2": g_W2, "b2": g_b2}
@@ -277,10 +280,10 @@ def fit_batch_info(
     idx = np.arange(B)  # original index of each row still in the batch
     with torch.inference_mode(), _fast_cpu(), threadpool_limits(1):
         for it in range(1, int(cfg["max_iter"]) + 1):
-            r, pre = _forward(p, phi)
+            r, h = _forward(p, phi)
             D = torch_soft_occupancy(P, start, r, gamma, H) if kernel is None else torch.from_numpy(kernel(r.numpy()))
             w = D - demo_t
-            g = _backward(p, phi, pre, w)
+            g = _backward(p, phi, h, w)
             _adam_step(p, g, m, v, it, float(cfg["lr"]))
             gn = torch.sqrt(sum((g[k] ** 2).flatten(1).sum(1) for k in PARAM_NAMES))
             linf = w.abs().max(dim=1).values
