@@ -37,6 +37,8 @@ __all__ = [
     "occupancy_discounted",
     "policy_evaluation",
     "policy_evaluation_discounted",
+    "evaluate_deterministic_discounted",
+    "policy_iteration_discounted",
     "policy_from_occupancy",
     "solve",
     "soft_policy_iteration",
@@ -459,6 +461,82 @@ def policy_evaluation_discounted(
     pi = np.asarray(policy, dtype=np.float64)
     r = as_reward_sa(mdp, reward)
     return np.linalg.solve(np.eye(mdp.n_states) - g * _P_pi(mdp, pi), (pi * r).sum(axis=1))
+
+
+def _greedy_P(mdp: TabularMDP, actions: np.ndarray):
+    """``P_pi[s, s2] = P[s, actions[s], s2]`` of one deterministic policy (S,): CSR where P is sparse."""
+    S, A = mdp.n_states, mdp.n_actions
+    ops = transition_ops(mdp)
+    rows = np.arange(S) * A + actions
+    return ops.P_flat[rows] if ops.sparse else ops.P_flat[rows, :]
+
+
+def _solve_deterministic(mdp: TabularMDP, acts: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``X[b, s, k]`` solving ``(I - gamma P_pi_b) X[b] = rhs[b]`` for policies ``acts[b, s]`` (b, S),
+    ``rhs`` (b, S, k): a sparse LU per policy where P is sparse, one batched dense solve otherwise."""
+    from scipy.sparse.linalg import splu
+
+    g, S = mdp.gamma, mdp.n_states
+    if acts.shape[0] == 0:
+        return np.zeros(rhs.shape)
+    if transition_ops(mdp).sparse:
+        eye = sp.identity(S, format="csc")
+        return np.stack([splu((eye - g * _greedy_P(mdp, a)).tocsc()).solve(rhs[i]) for i, a in enumerate(acts)])
+    M = np.eye(S) - g * mdp.P[np.arange(S)[None, :], acts]  # (b, S, S): P[s, acts[b, s], s2]
+    return np.linalg.solve(M, rhs)
+
+
+def evaluate_deterministic_discounted(mdp: TabularMDP, actions: np.ndarray, rewards: np.ndarray) -> np.ndarray:
+    """``V[b, k, s]``: the exact discounted values of deterministic stationary policies ``actions[b, s]``
+    (b, S) under the rewards ``rewards[k, s, a]`` (k, S, A), by one linear solve per policy.
+
+    ``(I - gamma P_pi) V = r_pi`` with ``P_pi[s, s2] = P[s, a_s, s2]`` and ``r_pi[s] = r[s, a_s]``: a sparse
+    LU where the MDP's transitions are sparse, a batched dense solve otherwise (reward units).
+    """
+    _check_discount(mdp)
+    S = mdp.n_states
+    acts = np.asarray(actions, dtype=np.int64)
+    r = np.asarray(rewards, dtype=np.float64)
+    if acts.ndim != 2 or acts.shape[1] != S or (acts.size and (acts.min() < 0 or acts.max() >= mdp.n_actions)):
+        raise ValueError(f"actions: shape {acts.shape} is not allowed; expected (b, {S}) in [0, {mdp.n_actions})")
+    if r.ndim != 3 or r.shape[1:] != (S, mdp.n_actions):
+        raise ValueError(f"rewards: shape {r.shape} is not allowed; expected (k, {S}, {mdp.n_actions})")
+    rhs = np.transpose(r[:, np.arange(S)[None, :], acts], (1, 2, 0))  # (b, S, k): r[k, s, actions[b, s]]
+    return np.transpose(_solve_deterministic(mdp, acts, rhs), (0, 2, 1))
+
+
+def policy_iteration_discounted(
+    mdp: TabularMDP, reward: np.ndarray, *, rtol: float = 1e-12, max_iter: int = 10_000
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Exact (Howard) policy iteration on rewards ``reward[b, s, a]`` (b, S, A), batched over b.
+
+    Starts from the greedy policy of the immediate reward; each sweep evaluates every policy exactly
+    (:func:`evaluate_deterministic_discounted`) and switches a state to the lowest maximising action of
+    ``Q = r + gamma P V`` only where it beats the current action by more than ``rtol`` times the scale
+    of Q (round-off cannot cycle). Stops when no state switches: the policy is optimal up to that
+    tolerance. Returns ``(V[b, s], actions[b, s], sweeps)``; deterministic.
+    """
+    g = _check_discount(mdp)
+    S, A = mdp.n_states, mdp.n_actions
+    r = np.asarray(reward, dtype=np.float64)
+    if r.ndim != 3 or r.shape[1:] != (S, A):
+        raise ValueError(f"reward: shape {r.shape} is not allowed; expected (b, {S}, {A})")
+    b = r.shape[0]
+    ops = transition_ops(mdp)
+    acts = r.argmax(axis=-1)  # (b, S)
+    for sweep in range(1, int(max_iter) + 1):
+        r_pi = np.take_along_axis(r, acts[..., None], axis=-1)  # (b, S, 1): r[b, s, acts[b, s]]
+        V = _solve_deterministic(mdp, acts, r_pi)[..., 0]
+        Q = r + g * ops.backup(V).reshape(b, S, A)  # (b, S, A)
+        best = Q.argmax(axis=-1)
+        q_best = np.take_along_axis(Q, best[..., None], axis=-1)[..., 0]
+        q_now = np.take_along_axis(Q, acts[..., None], axis=-1)[..., 0]
+        tol = rtol * np.maximum(1.0, np.abs(Q).max(axis=(1, 2)))[:, None]
+        switch = q_best > q_now + tol
+        if not switch.any():
+            return V, acts, sweep
+        acts = np.where(switch, best, acts)
+    raise RuntimeError(f"max_iter: {max_iter} policy-iteration sweeps did not converge on MDP {mdp.name!r}")
 
 
 # -------------------------------------------------------- reference returns

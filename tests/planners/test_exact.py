@@ -31,7 +31,7 @@ def test_exact_matches_highs_and_its_mixture(seed, S, A, H, gamma, frac):
     res = exact.solve(mdp, rm, [e_min])
     ref = lp.solve_finite(mdp, rm, e_min)
     scale = max(1.0, abs(ref.objective))
-    assert res.objective[0] == pytest.approx(ref.objective, abs=2e-6 * scale)  # HiGHS' feasibility tolerance
+    assert res.objective[0] == pytest.approx(ref.objective, abs=1e-7 * scale)
     assert -1e-8 * scale <= res.certificate[0] <= 1e-8 * scale
     rho = exact.mixture_occupancy(mdp, rm, res, 0)
     E = float(np.sum(rho * mdp.reward_sa))

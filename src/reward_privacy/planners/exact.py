@@ -16,6 +16,12 @@ mixture's) a lower bound; their difference certifies the answer (``certificate``
 
 Every DP evaluates, besides the value, the policy's return ``E`` and objective ``O`` separately (two
 policy-evaluation recursions beside the max), so no occupancy is formed until the caller asks for one.
+
+Infinite horizon (``mdp.horizon is None``, gamma < 1): the same search over deterministic *stationary*
+policies, each ``V(lam)`` by exact policy iteration (``solvers.policy_iteration_discounted``, a linear
+solve per evaluation); the two bracketing policies' actions are kept in the result, and their mixture is
+the occupancy mixture ``w rho_low + (1 - w) rho_high``, realised by the stationary policy
+``rho_sa / rho_s`` (:func:`stationary_policy`).
 """
 
 from __future__ import annotations
@@ -39,7 +45,9 @@ class ExactMM:
     (an upper bound); lam: lambda* (0 where the constraint is slack); weight: the mixture's weight on the
     low policy; e_low, e_high / obj_low, obj_high: return and ``E[r-]`` of the two deterministic
     policies; lam_low, lam_high: the multipliers they are optimal for; slack: ``E - E_min`` of the
-    mixture (> 0 only where lambda* = 0); steps: DPs used; converged: the breakpoint test passed.
+    mixture (> 0 only where lambda* = 0); steps: DPs used; converged: the breakpoint test passed;
+    actions_low, actions_high: ``a[b, s]`` (B, S) of the two stationary policies (infinite horizon only,
+    None for a finite horizon, whose policies :func:`policies` recomputes from lam_low / lam_high).
     """
 
     e_min: np.ndarray
@@ -56,6 +64,8 @@ class ExactMM:
     slack: np.ndarray
     steps: np.ndarray
     converged: np.ndarray
+    actions_low: np.ndarray | None = None
+    actions_high: np.ndarray | None = None
 
     @property
     def certificate(self) -> np.ndarray:
@@ -95,23 +105,53 @@ def _dp(mdp: TabularMDP, R: np.ndarray, rm: np.ndarray, lams: np.ndarray, *, kee
     return O + lam[:, 0, 0] * E, E, O, acts
 
 
+def _pi(mdp: TabularMDP, R: np.ndarray, rm: np.ndarray, lams: np.ndarray, *, keep_actions: bool = True):
+    """Exact policy iteration on ``lam_b R + r-`` (infinite horizon, stationary policies) for each lam_b (b,).
+
+    Returns ``(V (b,), E (b,), O (b,), actions (b, S))`` as :func:`_dp`: ``E`` / ``O`` by one exact
+    evaluation of the optimal policy under ``R`` and ``r-``, ``V = O + lam E``.
+    """
+    lam = np.asarray(lams, dtype=np.float64)
+    _, acts, _ = solvers.policy_iteration_discounted(mdp, lam[:, None, None] * R + rm)
+    V = solvers.evaluate_deterministic_discounted(mdp, acts, np.stack([R, rm]))  # (b, 2, S)
+    E = V[:, 0] @ mdp.start
+    O = V[:, 1] @ mdp.start
+    return O + lam * E, E, O, acts
+
+
+def _oracle(mdp: TabularMDP):
+    """The value oracle of the horizon: hard-max DP (finite) or policy iteration (infinite)."""
+    if mdp.horizon is not None:
+        return _dp
+    solvers._check_discount(mdp)
+    return _pi
+
+
 def _close(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.abs(a - b) <= REL_TOL * np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))
 
 
 def anti_optimum(mdp: TabularMDP, r_minus: np.ndarray) -> tuple[float, float]:
     """``(E, E[r-])`` of the anti-reward's own hard optimum (lambda = 0): the unconstrained MM answer."""
-    _, E, O, _ = _dp(mdp, mdp.reward_sa, np.asarray(r_minus, dtype=np.float64), np.zeros(1))
+    _, E, O, _ = _oracle(mdp)(mdp, mdp.reward_sa, np.asarray(r_minus, dtype=np.float64), np.zeros(1))
     return float(E[0]), float(O[0])
+
+
+def max_return(mdp: TabularMDP) -> float:
+    """E*: the largest achievable return (the hard-max optimum of the true reward; deterministic policy)."""
+    _, E, _, _ = _oracle(mdp)(mdp, mdp.reward_sa, np.zeros(mdp.reward_sa.shape), np.ones(1))
+    return float(E[0])
 
 
 def solve(mdp: TabularMDP, r_minus: np.ndarray, e_mins, *, max_steps: int = MAX_STEPS) -> ExactMM:
     """The exact MM optimum at each ``E_min`` of ``e_mins`` (B,) for the anti-reward ``r_minus`` (S, A).
 
-    Finite horizon only (``mdp.horizon``). ``E_min`` above the largest achievable return (the hard-max
-    DP on R) is a ValueError naming it; ``E_min`` at or below the return of the anti-reward's own optimum
-    gives lambda* = 0 and a positive slack.
+    Finite horizon (``mdp.horizon``: hard-max DP, time-varying policies) or infinite (``horizon=None``,
+    gamma < 1: policy iteration, stationary policies). ``E_min`` above the largest achievable return (the
+    hard-max optimum of R) is a ValueError naming it; ``E_min`` at or below the return of the
+    anti-reward's own optimum gives lambda* = 0 and a positive slack.
     """
+    oracle = _oracle(mdp)
     R = mdp.reward_sa
     rm = np.asarray(r_minus, dtype=np.float64)
     if rm.shape != R.shape or not np.all(np.isfinite(rm)):
@@ -122,7 +162,10 @@ def solve(mdp: TabularMDP, r_minus: np.ndarray, e_mins, *, max_steps: int = MAX_
     B = e.size
     tol = 1e-12 * np.maximum(1.0, np.abs(e))  # a return within round-off of E_min meets it
     # the bracket ends: lo = lambda 0 (the anti-reward's optimum), hi grown until its return meets E_min
-    _, E0, O0, _ = _dp(mdp, R, rm, np.zeros(1))
+    _, E0, O0, a0 = oracle(mdp, R, rm, np.zeros(1))
+    keep = a0 is not None  # stationary policies: their actions travel with the bracket ends
+    lo_a = np.repeat(a0, B, axis=0) if keep else None
+    hi_a = lo_a.copy() if keep else None
     lo_l, lo_E, lo_O = np.zeros(B), np.full(B, E0[0]), np.full(B, O0[0])
     slackpt = lo_E >= e - tol
     hi_l, hi_E, hi_O = lo_l.copy(), lo_E.copy(), lo_O.copy()
@@ -130,18 +173,20 @@ def solve(mdp: TabularMDP, r_minus: np.ndarray, e_mins, *, max_steps: int = MAX_
     need = ~slackpt
     lam_try = 250.0
     while need.any():
-        _, Eh, Oh, _ = _dp(mdp, R, rm, np.array([lam_try]))
+        _, Eh, Oh, ah = oracle(mdp, R, rm, np.array([lam_try]))
         idx = np.flatnonzero(need)
         steps[idx] += 1
         ok = Eh[0] >= e[idx] - tol[idx]
         hi_l[idx[ok]], hi_E[idx[ok]], hi_O[idx[ok]] = lam_try, Eh[0], Oh[0]
         lo_l[idx[~ok]], lo_E[idx[~ok]], lo_O[idx[~ok]] = lam_try, Eh[0], Oh[0]
+        if keep:
+            hi_a[idx[ok]], lo_a[idx[~ok]] = ah[0], ah[0]
         need[idx[ok]] = False
         if need.any() and lam_try > 1e15:
-            _, Emax, _, _ = _dp(mdp, R, np.zeros_like(rm), np.ones(1))
+            _, Emax, _, _ = oracle(mdp, R, np.zeros_like(rm), np.ones(1))
             bad = np.flatnonzero(need)
             raise ValueError(f"e_min: {e[bad].tolist()} above the largest achievable return "
-                             f"{float(Emax[0]):.10g} (hard-max DP on the true reward)")
+                             f"{float(Emax[0]):.10g} (the hard-max optimum of the true reward)")
         lam_try *= 16.0
     active = ~slackpt
     converged = slackpt.copy()
@@ -154,7 +199,7 @@ def solve(mdp: TabularMDP, r_minus: np.ndarray, e_mins, *, max_steps: int = MAX_
         dE = hi_E[idx] - lo_E[idx]
         lam_x = np.where(dE > 0, (lo_O[idx] - hi_O[idx]) / np.where(dE > 0, dE, 1.0), hi_l[idx])
         lam_x = np.clip(lam_x, lo_l[idx], hi_l[idx])
-        V, Ex, Ox, _ = _dp(mdp, R, rm, lam_x)
+        V, Ex, Ox, ax = oracle(mdp, R, rm, lam_x)
         steps[idx] += 1
         line = lo_O[idx] + lam_x * lo_E[idx]
         done = (V <= line) | _close(V, line)
@@ -163,6 +208,8 @@ def solve(mdp: TabularMDP, r_minus: np.ndarray, e_mins, *, max_steps: int = MAX_
         dn = ~done & ~up
         hi_l[idx[up]], hi_E[idx[up]], hi_O[idx[up]] = lam_x[up], Ex[up], Ox[up]
         lo_l[idx[dn]], lo_E[idx[dn]], lo_O[idx[dn]] = lam_x[dn], Ex[dn], Ox[dn]
+        if keep:
+            hi_a[idx[up]], lo_a[idx[dn]] = ax[up], ax[dn]
         fin = idx[done]
         lam_star[fin] = lam_x[done]
         bound[fin] = V[done] - lam_x[done] * e[fin]
@@ -177,15 +224,25 @@ def solve(mdp: TabularMDP, r_minus: np.ndarray, e_mins, *, max_steps: int = MAX_
     bound[left] = hi_O[left] + hi_l[left] * (hi_E[left] - e[left])  # D(lam_hi) of the unfinished points
     lam_star = np.where(np.isnan(lam_star), hi_l, lam_star)
     return ExactMM(e, obj, bound, lam_star, w, lo_E, hi_E, lo_O, hi_O, np.where(slackpt, 0.0, lo_l),
-                   np.where(slackpt, 0.0, hi_l), E_mix - e, steps, converged)
+                   np.where(slackpt, 0.0, hi_l), E_mix - e, steps, converged, lo_a, hi_a)
 
 
 def policies(mdp: TabularMDP, r_minus: np.ndarray, res: ExactMM, k: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """The two deterministic policies ``pi[t, s, a]`` (H, S, A) of point k and the weight on the first.
+    """The two deterministic policies of point k and the weight on the first: ``pi[t, s, a]`` (H, S, A)
+    for a finite horizon (recomputed by the DP at lam_low / lam_high), ``pi[s, a]`` (S, A) for an
+    infinite one (from ``res.actions_low / actions_high``).
 
     The mixture (first with probability ``w``, drawn once at the start) has occupancy
     ``w rho_low + (1 - w) rho_high``.
     """
+    if mdp.horizon is None:
+        if res.actions_low is None or res.actions_high is None:
+            raise ValueError("res: actions_low / actions_high are None; an infinite-horizon result needs them "
+                             "(solve the same MDP with exact.solve)")
+        acts = np.stack([res.actions_low[k], res.actions_high[k]]).astype(np.int64)  # (2, S)
+        out = np.zeros((2, mdp.n_states, mdp.n_actions))
+        np.put_along_axis(out, acts[..., None], 1.0, axis=-1)
+        return out[0], out[1], float(res.weight[k])
     R = mdp.reward_sa
     rm = np.asarray(r_minus, dtype=np.float64)
     H, S, A = solvers._finite_horizon(mdp), mdp.n_states, mdp.n_actions
@@ -197,10 +254,22 @@ def policies(mdp: TabularMDP, r_minus: np.ndarray, res: ExactMM, k: int) -> tupl
 
 
 def mixture_occupancy(mdp: TabularMDP, r_minus: np.ndarray, res: ExactMM, k: int) -> np.ndarray:
-    """``rho_sa`` (S, A) of the optimal mixture at point k."""
+    """``rho_sa`` (S, A) of the optimal mixture at point k (finite-horizon or infinite-horizon discounted)."""
     lo, hi, w = policies(mdp, r_minus, res, k)
-    rho = solvers.occupancy(mdp, np.stack([lo, hi]), stationary=False).state_action
+    if mdp.horizon is None:
+        rho = np.stack([solvers.occupancy_discounted(mdp, p).state_action for p in (lo, hi)])
+    else:
+        rho = solvers.occupancy(mdp, np.stack([lo, hi]), stationary=False).state_action
     return w * rho[0] + (1.0 - w) * rho[1]
+
+
+def stationary_policy(mdp: TabularMDP, r_minus: np.ndarray, res: ExactMM, k: int) -> np.ndarray:
+    """Infinite horizon: the stationary policy ``pi[s, a] = rho_sa / rho_s`` (S, A) whose discounted
+    occupancy is the optimal mixture's at point k (action 0 where no mass reaches s)."""
+    if mdp.horizon is not None:
+        raise ValueError(f"horizon: {mdp.horizon!r}; a stationary policy has the mixture's occupancy only for "
+                         "horizon=None (use markov_policy for a finite horizon)")
+    return solvers.policy_from_occupancy(mixture_occupancy(mdp, r_minus, res, k))
 
 
 def markov_policy(mdp: TabularMDP, lo: np.ndarray, hi: np.ndarray, w: float) -> np.ndarray:
