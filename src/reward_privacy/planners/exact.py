@@ -85,6 +85,7 @@ def _dp(mdp: TabularMDP, R: np.ndarray, rm: np.ndarray, lams: np.ndarray, *, kee
     lam = np.asarray(lams, dtype=np.float64)[:, None, None]  # (b, 1, 1)
     b = lam.shape[0]
     acts = np.empty((b, H, S), dtype=np.int16) if keep_actions else None
+    b_idx, s_idx = np.arange(b)[:, None], np.arange(S)[None, :]  # gather q[b, s, a[b, s]]
     vR = vO = None
     with solvers._one_blas_thread():
         for t in range(H - 1, -1, -1):
@@ -95,11 +96,11 @@ def _dp(mdp: TabularMDP, R: np.ndarray, rm: np.ndarray, lams: np.ndarray, *, kee
                 back = ops.backup(np.concatenate([vR, vO], axis=0)).reshape(2 * b, S, A)
                 qR = R + mdp.gamma * back[:b]
                 qO = rm + mdp.gamma * back[b:]
-            a = np.argmax(lam * qR + qO, axis=-1)[..., None]  # (b, S, 1)
-            vR = np.take_along_axis(qR, a, axis=-1)[..., 0]
-            vO = np.take_along_axis(qO, a, axis=-1)[..., 0]
+            a = np.argmax(lam * qR + qO, axis=-1)  # (b, S)
+            vR = qR[b_idx, s_idx, a]
+            vO = qO[b_idx, s_idx, a]
             if acts is not None:
-                acts[:, t, :] = a[..., 0]
+                acts[:, t, :] = a
     E = vR @ mdp.start
     O = vO @ mdp.start
     return O + lam[:, 0, 0] * E, E, O, acts
