@@ -60,7 +60,8 @@ def run_pair(key: str, seed: int, repeats: int = 1) -> dict:
     d = [p.diagnostics for p in plans]
     slack = np.array([(p.expected_return - p.e_min) / max(1.0, abs(p.e_min)) for p in plans])
     gap = np.array([x["exact_bound"] - x["exact_objective"] for x in d])
-    dual_scale = np.array([max(1.0, abs(x["exact_objective"]), x["exact_lam"] * abs(p.e_min)) for x, p in zip(d, plans)])
+    dual_scale = np.array([max(1.0, abs(x["exact_objective"]), x["exact_lam"] * abs(p.e_min))
+                           for x, p in zip(d, plans)])
     cert = gap / dual_scale
     converged = all(x["converged"] for x in d)
     return {
