@@ -37,6 +37,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from .. import solvers
 from ..gym import TabularEnv
 from ..mdp import TabularMDP
+from ..progress import bar
 from .gp_noise import FunctionalNoise
 
 __all__ = ["DQFNResult", "NoisyDQN", "greedy_policy", "train"]
@@ -151,6 +152,18 @@ class _CurveCallback(BaseCallback):
         return True
 
 
+class _ProgressCallback(BaseCallback):
+    """Advances a progress bar by one per environment step (reads nothing, draws nothing)."""
+
+    def __init__(self, pbar: Any) -> None:
+        super().__init__()
+        self.pbar = pbar
+
+    def _on_step(self) -> bool:
+        self.pbar.update(1)
+        return True
+
+
 def _check_int(name: str, v: Any, lo: int) -> int:
     if isinstance(v, bool) or int(v) != v or int(v) < lo:
         raise ValueError(f"{name}: {v!r} is not allowed; expected an int >= {lo}")
@@ -175,12 +188,14 @@ def train(
     features: str = "rbf50",
     curve_every: int = 10_000,
     train_horizon: int | None = None,
+    progress: bool = False,
 ) -> DQFNResult:
     """Train DQFN on ``mdp`` with noise scale ``sigma`` (0: plain DQN) and evaluate its greedy policy exactly.
 
     Defaults are the authors' (``original_code.md`` section 7). ``train_horizon`` shortens the
     training episodes (default: ``mdp.horizon``; truncation is bootstrapped, so it only changes how
     often an episode restarts from ``start``); the evaluation always uses the MDP's horizon H.
+    ``progress`` shows a bar of the environment steps on standard error (SB3's own bar stays off).
     Returns :class:`DQFNResult`.
     """
     if mdp.horizon is None:
@@ -232,7 +247,9 @@ def train(
                 verbose=0,
             )
             cb = _CurveCallback(mdp, X, curve_every)
-            model.learn(total_timesteps=total_timesteps, callback=cb, progress_bar=False)
+            with bar(total_timesteps, f"DQFN sigma={float(sigma):g} seed={seed}", progress, unit="step") as pbar:
+                callback: Any = [cb, _ProgressCallback(pbar)] if progress else cb
+                model.learn(total_timesteps=total_timesteps, callback=callback, progress_bar=False)
             pi = greedy_policy(model, X)
             n_updates = int(model._n_updates)
     finally:

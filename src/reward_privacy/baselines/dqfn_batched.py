@@ -53,6 +53,7 @@ import torch.nn.functional as F
 
 from .. import solvers
 from ..mdp import TabularMDP
+from ..progress import bar
 from .dqfn import DQFNResult, _check_int
 from .gp_noise import bridge_moments
 
@@ -408,11 +409,13 @@ def train_batch(
     curve_every: int = 10_000,
     train_horizon: int | None = None,
     max_grad_norm: float = 10.0,
+    progress: bool = False,
 ) -> list[DQFNResult]:
     """Train run b = (``sigmas[b]``, ``seeds[b]``) for b = 0..B-1 together; one :class:`DQFNResult` each.
 
     Same arguments and defaults as :func:`reward_privacy.baselines.dqfn.train` (the authors' settings),
     with paired ``sigmas`` / ``seeds`` of equal length B (use :func:`train_grid` for a product grid).
+    ``progress`` shows a bar of the lockstep environment steps on standard error.
     """
     if mdp.horizon is None:
         raise ValueError(f"horizon: None for MDP {mdp.name!r}; DQFN needs fixed-length episodes")
@@ -444,6 +447,7 @@ def train_batch(
     start_cdf = np.cumsum(mdp.start)
     start_cdf[-1] = np.inf
 
+    pbar = bar(N, f"DQFN ({B} runs in lockstep)", progress, unit="step")
     n_threads = torch.get_num_threads()
     torch.set_num_threads(1)
     t0 = time.perf_counter()
@@ -513,8 +517,11 @@ def train_batch(
                 )
                 losses = loss.numpy()
                 n_updates += 1
+            if progress:
+                pbar.update(1)
         greedy = q.greedy
     finally:
+        pbar.close()
         torch.set_num_threads(n_threads)
     wall = time.perf_counter() - t0
 

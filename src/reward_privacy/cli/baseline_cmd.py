@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 
+from .. import progress
 from ..mdp import TabularMDP, save_npz
 
 
@@ -65,6 +66,7 @@ def run_dqfn(args: argparse.Namespace) -> int:
         learning_starts=args.learning_starts,
         target_update_interval=args.target_update,
         gamma=args.gamma,
+        progress=progress.auto(),
     )
     d = res.diagnostics
     _save_result(args.out, res, args.sigma, args.seed)
@@ -87,6 +89,7 @@ def run_dqfn_batch(args: argparse.Namespace) -> int:
         learning_starts=args.learning_starts,
         target_update_interval=args.target_update,
         gamma=args.gamma,
+        progress=progress.auto(),
     )
     for (sigma, seed), res in grid.items():
         path = args.out.format(sigma=f"{sigma:g}", seed=seed)

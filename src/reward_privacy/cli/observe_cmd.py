@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from .. import observers, rollout
+from .. import observers, progress, rollout
 from ..mdp import TabularMDP, load_npz, save_npz
 
 
@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
         # The demonstrations' stream is separate from the observer's own seed use.
         rng = np.random.default_rng([int(args.seed), 1])
         demos = {"trajectories": rollout.sample_trajectories(mdp, pol["policy"], args.demos, rng)}
-    res = observers.observe(args.observer, mdp, seed=args.seed, **demos)
+    res = observers.observe(args.observer, mdp, seed=args.seed, progress=progress.auto(), **demos)
     save_npz(args.out, reward=res.reward, state_reward=res.state_reward, observer=np.str_(res.name))
     print(f"observer={res.name} -> {args.out}")
     return 0

@@ -1,7 +1,8 @@
 """Observers: turn a private policy's behaviour (its state occupancy or sampled trajectories) into a
 recovered reward.
 
-``observe(name, mdp, *, state_occupancy=None, trajectories=None, seed=0, **params)`` dispatches by name:
+``observe(name, mdp, *, state_occupancy=None, trajectories=None, seed=0, **params)`` dispatches by name
+(every observer takes ``progress=True`` in ``params``: a bar of its iterations on standard error):
 
 - ``mce_paper``: the authors' MCE-IRL (MLP on rbf50 features, Adam), batched torch (:mod:`.mce_paper`);
 - ``mce_imitation``: imitation's ``MCEIRL`` itself, discount bug fixed (:mod:`.mce_imitation`);

@@ -30,6 +30,7 @@ import numpy as np
 import torch
 
 from ..mdp import TabularMDP
+from ..progress import NullBar, bar
 from ..rollout import Trajectories
 from .base import ObserverResult
 
@@ -98,11 +99,13 @@ def fit_batch(
     hidden: Sequence[int] = (64, 64),
     model: str = "mlp",
     features: str = "rbf50",
+    progress: bool = False,
 ) -> list[ObserverResult]:
     """B independent IQ-Learn runs on one MDP: ``trajectories[b]`` with seed ``seeds[b]``.
 
     Run b's network init comes from ``torch.Generator().manual_seed(seeds[b])`` and its minibatches
     from ``numpy.random.default_rng(seeds[b])``; runs share nothing but the batched arithmetic.
+    ``progress`` shows a bar of the updates on standard error.
     Returns one ``ObserverResult`` per run (reward (S, A), state_reward (S,), diagnostics).
     """
     B = len(trajectories)
@@ -159,7 +162,8 @@ def fit_batch(
     n_threads = torch.get_num_threads()
     torch.set_num_threads(1)  # tiny batched networks: one thread is fastest; restored below
     try:
-        losses = _optimise(params, q_all, s_b, a_b, s2_b, alpha=alpha, gamma=gamma, lr=lr)
+        with bar(int(n_updates), f"IQ-Learn ({B} run{'s' * (B != 1)})", progress, unit="update") as pbar:
+            losses = _optimise(params, q_all, s_b, a_b, s2_b, alpha=alpha, gamma=gamma, lr=lr, pbar=pbar)
     finally:
         torch.set_num_threads(n_threads)
     return _results(mdp, q_all, losses, seeds, alpha=alpha, gamma=gamma, lr=lr, bs=bs, model=model)
@@ -175,9 +179,11 @@ def _optimise(
     alpha: float,
     gamma: float,
     lr: float,
+    pbar: Any = None,
 ) -> np.ndarray:
     """Adam on the summed per-run losses over minibatches ``s_b[u, b, i]`` (U, B, bs); returns each
-    run's loss per update, (U, B)."""
+    run's loss per update, (U, B). ``pbar`` (a progress bar, optional) advances once per update."""
+    pbar = NullBar() if pbar is None else pbar
     B = s_b.shape[1]
     opt = torch.optim.Adam(params, lr=lr, fused=True)
     bidx = torch.arange(B)[:, None]
@@ -196,6 +202,7 @@ def _optimise(
         loss.backward()
         opt.step()
         losses[u] = loss_b.detach().numpy()
+        pbar.update(1)
     return losses
 
 
@@ -241,7 +248,7 @@ def _logsumexp(x: np.ndarray) -> np.ndarray:
 def fit(mdp: TabularMDP, trajectories: Trajectories, *, seed: int = 0, **params: Any) -> ObserverResult:
     """One IQ-Learn run on ``trajectories`` (``Trajectories(states (n, H+1), actions (n, H))``).
 
-    ``params`` as :func:`fit_batch` (alpha, lr, batch_size, n_updates, hidden, model, features).
+    ``params`` as :func:`fit_batch` (alpha, lr, batch_size, n_updates, hidden, model, features, progress).
     Returns ``ObserverResult(name='iq_learn', reward (S, A), state_reward (S,), diagnostics)``.
     """
     if trajectories is None:

@@ -30,6 +30,7 @@ from threadpoolctl import threadpool_limits
 
 from .. import solvers
 from ..mdp import TabularMDP
+from ..progress import NullBar, bar
 from ..rollout import Trajectories
 from ._mce_kernel import hessian_kernel4, padded_successors
 from .base import ObserverResult, check_occupancy, demo_occupancy
@@ -122,13 +123,17 @@ def _successors(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray]:
     return out
 
 
-def _newton(mdp: TabularMDP, demo: np.ndarray, l2: float, gtol: float, max_iter: int) -> tuple[np.ndarray, int, int]:
+def _newton(
+    mdp: TabularMDP, demo: np.ndarray, l2: float, gtol: float, max_iter: int, pbar: Any = None
+) -> tuple[np.ndarray, int, int]:
     """Damped Newton on the dual: ``(Hess + mu I) step = -grad`` with backtracking (Armijo) on L.
 
     The constant direction (and states the demonstration never visits) make Hess singular; the
     damping ``mu`` (relative to the largest eigenvalue, adapted) keeps each step a descent step.
+    ``pbar`` (a progress bar, optional) advances once per iteration.
     Returns ``(theta, iterations, evaluations)``.
     """
+    pbar = NullBar() if pbar is None else pbar
     S = mdp.n_states
     th = np.zeros(S)
     mu = 1e-6
@@ -165,17 +170,21 @@ def _newton(mdp: TabularMDP, demo: np.ndarray, l2: float, gtol: float, max_iter:
         f, grad, Hs = dual_hessian(mdp, th, demo)
         f, grad, Hs = f + 0.5 * l2 * th @ th, grad + l2 * th, Hs + l2 * np.eye(S)
         n_eval += 1
+        pbar.update(1)
         if t < 1e-10:
             break
     return th, it, n_eval
 
 
-def fit(mdp: TabularMDP, demo: np.ndarray, **params: Any) -> tuple[np.ndarray, dict[str, Any]]:
+def fit(
+    mdp: TabularMDP, demo: np.ndarray, *, progress: bool = False, **params: Any
+) -> tuple[np.ndarray, dict[str, Any]]:
     """Solve the dual for demonstration occupancy ``demo`` (S,). Returns ``(theta (S,), diagnostics)``.
 
     ``params``: ``method`` ("newton" or "lbfgs"), ``gtol`` (stop at max|grad| <= gtol), ``max_iter``
     (iterations), ``l2`` (an
-    optional ``l2/2 |theta|^2`` term, 0 by default: the plain MCE-IRL dual).
+    optional ``l2/2 |theta|^2`` term, 0 by default: the plain MCE-IRL dual). ``progress`` shows a bar
+    of the iterations on standard error.
     """
     cfg = {**DEFAULTS, **params}
     unknown = sorted(set(cfg) - set(DEFAULTS))
@@ -199,16 +208,18 @@ def fit(mdp: TabularMDP, demo: np.ndarray, **params: Any) -> tuple[np.ndarray, d
 
     if cfg["method"] not in METHODS:
         raise ValueError(f"method: {cfg['method']!r} is not allowed; expected one of {METHODS}")
-    if cfg["method"] == "newton":
-        with threadpool_limits(1):  # small products: BLAS threads only contend with other processes
-            x, nit, nfev = _newton(mdp, demo, l2, float(cfg["gtol"]), int(cfg["max_iter"]))
-    else:
-        res = optimize.minimize(
-            fun, np.zeros(mdp.n_states), jac=True, method="L-BFGS-B",
-            options={"maxiter": int(cfg["max_iter"]), "gtol": float(cfg["gtol"]), "ftol": 0.0, "maxcor": 30,
-                     "maxfun": 4 * int(cfg["max_iter"])},
-        )
-        x, nit, nfev = res.x, int(res.nit), int(res.nfev)
+    with bar(int(cfg["max_iter"]), f"MCE-IRL exact ({cfg['method']})", progress) as pbar:
+        if cfg["method"] == "newton":
+            with threadpool_limits(1):  # small products: BLAS threads only contend with other processes
+                x, nit, nfev = _newton(mdp, demo, l2, float(cfg["gtol"]), int(cfg["max_iter"]), pbar)
+        else:
+            res = optimize.minimize(
+                fun, np.zeros(mdp.n_states), jac=True, method="L-BFGS-B",
+                callback=(lambda _x: pbar.update(1)) if progress else None,
+                options={"maxiter": int(cfg["max_iter"]), "gtol": float(cfg["gtol"]), "ftol": 0.0, "maxcor": 30,
+                         "maxfun": 4 * int(cfg["max_iter"])},
+            )
+            x, nit, nfev = res.x, int(res.nit), int(res.nfev)
     theta = x - x.mean()
     _, grad = fun(x)
     gmax = float(np.max(np.abs(grad)))
@@ -223,12 +234,14 @@ def observe(
     state_occupancy: np.ndarray | None = None,
     trajectories: Trajectories | None = None,
     seed: int = 0,
+    progress: bool = False,
     **params: Any,
 ) -> ObserverResult:
     """Exact MCE-IRL on the true state occupancy (S,) or on trajectories (empirical over t < H).
 
-    Deterministic: ``seed`` is accepted for a uniform interface and unused.
+    Deterministic: ``seed`` is accepted for a uniform interface and unused. ``progress``: a bar of
+    the iterations on standard error.
     """
     demo = demo_occupancy(mdp, state_occupancy, trajectories, terms="H")
-    theta, diag = fit(mdp, demo, **params)
+    theta, diag = fit(mdp, demo, progress=progress, **params)
     return ObserverResult("mce_exact", theta, theta.copy(), diag)

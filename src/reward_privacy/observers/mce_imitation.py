@@ -22,6 +22,7 @@ import numpy as np
 import torch
 
 from ..mdp import TabularMDP
+from ..progress import bar
 from ..rollout import Trajectories
 from .base import ObserverResult, demo_occupancy
 
@@ -88,13 +89,15 @@ def fixed_discount() -> Iterator[None]:
 
 
 def train(
-    mdp: TabularMDP, demo: np.ndarray, *, seed: int = 0, reward_net: Any = None, **params: Any
+    mdp: TabularMDP, demo: np.ndarray, *, seed: int = 0, reward_net: Any = None, progress: bool = False,
+    **params: Any,
 ) -> tuple[np.ndarray, Any, dict[str, Any]]:
     """Run imitation's ``MCEIRL`` on the demonstration occupancy ``demo`` (S,).
 
     Returns ``(recovered reward (S,), the trained reward net, diagnostics)``. The recovered reward
     is the last iteration's prediction before its optimizer step (the authors' patched ``train``),
-    recorded here by wrapping ``_train_step``.
+    recorded here by wrapping ``_train_step``. ``progress`` shows a bar of the iterations on
+    standard error.
     """
     from imitation.algorithms import mce_irl
 
@@ -111,12 +114,14 @@ def train(
     )
     record: dict[str, Any] = {"n_iter": 0}
     step = algo._train_step
+    pbar = bar(int(cfg["max_iter"]), "MCE-IRL (imitation)", progress)
 
     def recording_step(obs_mat: torch.Tensor) -> tuple[np.ndarray, np.ndarray]:
         predicted_r_np, visitations = step(obs_mat)
         record["reward"] = np.asarray(predicted_r_np, dtype=np.float64).copy()
         record["linf"] = float(np.max(np.abs(algo.demo_state_om - visitations)))
         record["n_iter"] += 1
+        pbar.update(1)
         return predicted_r_np, visitations
 
     algo._train_step = recording_step  # type: ignore[method-assign]
@@ -124,7 +129,7 @@ def train(
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # tiny products: extra threads only contend with other processes
     try:
-        with ctx, torch.random.fork_rng(devices=[]):
+        with pbar, ctx, torch.random.fork_rng(devices=[]):
             algo.train(max_iter=int(cfg["max_iter"]))
     finally:
         torch.set_num_threads(threads)
@@ -140,9 +145,10 @@ def observe(
     state_occupancy: np.ndarray | None = None,
     trajectories: Trajectories | None = None,
     seed: int = 0,
+    progress: bool = False,
     **params: Any,
 ) -> ObserverResult:
-    """One imitation MCEIRL run on the true state occupancy (S,) or on trajectories."""
+    """One imitation MCEIRL run on the true state occupancy (S,) or on trajectories (``progress``: a bar)."""
     demo = demo_occupancy(mdp, state_occupancy, trajectories, terms="H+1")
-    r, _, diag = train(mdp, demo, seed=seed, **params)
+    r, _, diag = train(mdp, demo, seed=seed, progress=progress, **params)
     return ObserverResult("mce_imitation", r, r.copy(), diag)

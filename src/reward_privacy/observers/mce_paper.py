@@ -39,6 +39,7 @@ from threadpoolctl import threadpool_limits
 from ._mce_kernel import LearnerOccupancy
 
 from ..mdp import TabularMDP
+from ..progress import bar
 from ..rollout import Trajectories
 from .base import ObserverResult, check_occupancy, demo_occupancy
 
@@ -231,6 +232,7 @@ def fit_batch_info(
     seeds: Sequence[int],
     *,
     init: Mapping[str, Any] | None = None,
+    progress: bool = False,
     **params: Any,
 ) -> BatchFit:
     """Train B independent reward nets on demonstration occupancies (B, S); see the module docstring.
@@ -238,6 +240,7 @@ def fit_batch_info(
     ``seeds`` (B,) seed each run's initial weights; ``init`` (optional) gives the initial weights
     instead, as batched arrays ``W1 (B, Hd, F), b1 (B, Hd), W2 (B, 1, Hd), b2 (B, 1)``.
     ``params`` override :data:`DEFAULTS` (lr, max_iter, linf_eps, grad_l2_eps, hidden, features).
+    ``progress`` shows a bar of the iterations on standard error (:func:`reward_privacy.progress.bar`).
     """
     cfg = {**DEFAULTS, **params}
     _check_config(cfg)
@@ -275,7 +278,8 @@ def fit_batch_info(
     linf_out = np.full(B, np.nan)
     gnorm_out = np.full(B, np.nan)
     idx = np.arange(B)  # original index of each row still in the batch
-    with torch.inference_mode(), _fast_cpu(), threadpool_limits(1):
+    pbar = bar(int(cfg["max_iter"]), f"MCE-IRL ({B} run{'s' * (B != 1)})", progress)
+    with pbar, torch.inference_mode(), _fast_cpu(), threadpool_limits(1):
         for it in range(1, int(cfg["max_iter"]) + 1):
             r, pre = _forward(p, phi)
             D = torch_soft_occupancy(P, start, r, gamma, H) if kernel is None else torch.from_numpy(kernel(r.numpy()))
@@ -287,6 +291,8 @@ def fit_batch_info(
             stop = (linf <= cfg["linf_eps"]) | (gn <= cfg["grad_l2_eps"])
             last = it == int(cfg["max_iter"])
             done = stop.numpy() | last
+            if progress:
+                pbar.update(1)
             if done.any():
                 rows = np.flatnonzero(done)
                 out_r[idx[rows]] = r[rows].numpy()
@@ -297,6 +303,8 @@ def fit_batch_info(
                 keep = torch.as_tensor(np.flatnonzero(~done))
                 if keep.numel() == 0:
                     break
+                if progress:
+                    pbar.set_postfix_str(f"{keep.numel()} running")
                 idx = idx[keep.numpy()]
                 for d in (p, m, v, g):
                     for k in PARAM_NAMES:
@@ -316,11 +324,15 @@ def observe(
     state_occupancy: np.ndarray | None = None,
     trajectories: Trajectories | None = None,
     seed: int = 0,
+    progress: bool = False,
     **params: Any,
 ) -> ObserverResult:
-    """One run on the true state occupancy (S,) or on trajectories (empirical, H+1 observations)."""
+    """One run on the true state occupancy (S,) or on trajectories (empirical, H+1 observations).
+
+    ``progress``: a bar of the iterations on standard error.
+    """
     demo = demo_occupancy(mdp, state_occupancy, trajectories, terms="H+1")
-    fit = fit_batch_info(mdp, demo[None, :], [seed], **params)
+    fit = fit_batch_info(mdp, demo[None, :], [seed], progress=progress, **params)
     r = fit.rewards[0]
     return ObserverResult(
         "mce_paper",
