@@ -20,7 +20,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUME
 
 import argparse  # noqa: E402
 import datetime  # noqa: E402
-import json  # noqa: E402
 import platform  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
@@ -30,6 +29,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 
+from _results import write_json  # noqa: E402  (benchmarks/_results.py)
 from reward_privacy import solvers  # noqa: E402
 from reward_privacy.mdp import TabularMDP  # noqa: E402
 
@@ -144,10 +144,7 @@ def main(argv: list[str] | None = None) -> int:
                    "limit_s": TARGET_S, "measured_s": t, "met": bool(t < TARGET_S)},
         "cases": cases,
     }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
-    tmp.replace(args.out)
+    write_json(args.out, result, __file__)
     for name, c in cases.items():
         print(f"{name:26s} soft_vi {c['soft_vi']['median_s'] * 1e3:8.2f} ms  occupancy "
               f"{c['occupancy']['median_s'] * 1e3:8.2f} ms  both {c['soft_vi_plus_occupancy']['median_s'] * 1e3:8.2f} ms")

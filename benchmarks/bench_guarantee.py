@@ -22,13 +22,13 @@ from __future__ import annotations
 import argparse
 import collections
 import datetime
-import json
 import platform
 import time
 from pathlib import Path
 
 import numpy as np
 
+from _results import write_json  # benchmarks/_results.py
 from reward_privacy import anti_rewards, envs, planners
 from reward_privacy.mdp import TabularMDP
 
@@ -154,8 +154,7 @@ def main(argv: list[str] | None = None) -> int:
            "random_family": random_family(args.n_mdps)}
     if not args.skip_paper_envs:
         res["paper_envs"] = paper_envs()
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps(res, indent=2) + "\n")
+    write_json(OUT, res, __file__, sort_keys=False)
     fam = res["random_family"]
     print(f"random family: {fam['n_points']} points, {100 * fam['rate_short']:.1f} % short, max normalised "
           f"shortfall {fam['max_shortfall_norm']:.3f}; -> {OUT}")

@@ -40,7 +40,8 @@ import torch  # noqa: E402
 
 from reward_privacy import envs, solvers  # noqa: E402
 from reward_privacy.baselines import dqfn, dqfn_batched  # noqa: E402
-from reward_privacy.io_utils import write_json  # noqa: E402
+from _results import write_json  # noqa: E402  (benchmarks/_results.py)
+from reward_privacy.io_utils import jsonable  # noqa: E402
 from reward_privacy.observers import iq_learn  # noqa: E402
 from reward_privacy.rollout import sample_trajectories  # noqa: E402
 
@@ -118,10 +119,10 @@ def projections(res: dict) -> None:
     res["projected_2cores_s"] = {k: v / 2 for k, v in proj.items()}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--part", choices=("all", "iq", "dqfn", "batched"), default="all")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     torch.set_num_threads(1)
     res: dict = {"timings_s": {}, "diagnostics": {}}
     if args.part != "all" and OUT.exists():
@@ -141,9 +142,12 @@ def main() -> None:
                    "DQFN: SB3 DQN, 2e5 steps, learning_starts 5e4, sigma 1.0. "
                    "dqfn_batch20: dqfn_batched.train_batch, the same algorithm and settings, 20 runs "
                    "(5 seeds x sigmas 0.25-1) in lockstep on one core.")
-    write_json(OUT, res)
+    if args.part != "all":  # the other parts' keys come from the earlier run that wrote them
+        res["note"] += f" Last run: --part {args.part} only; the other parts' keys are kept from the file."
+    write_json(OUT, jsonable(res), __file__, indent=1)
     print(res["projected_serial_s"])
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -25,7 +25,8 @@ import torch
 import yaml
 
 from reward_privacy import envs, metrics, planners
-from reward_privacy.io_utils import write_json
+from _results import write_json  # benchmarks/_results.py
+from reward_privacy.io_utils import jsonable
 from reward_privacy.observers import mce_exact, mce_paper
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -117,7 +118,7 @@ def main() -> int:
         "machine": {"python": sys.version.split()[0], "torch": torch.__version__, "platform": platform.platform(),
                     "torch_threads": torch.get_num_threads()},
     }
-    write_json(OUT, out)
+    write_json(OUT, jsonable(out), __file__, indent=1)
     print(json.dumps(out["mce_exact_seconds_per_run"]), f"total {out['total_seconds']:.0f} s -> {OUT}")
     return 0
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from _results import write_json  # benchmarks/_results.py
 from reward_privacy import anti_rewards, envs, planners
 from reward_privacy.planners import lp as LP
 
@@ -81,13 +82,13 @@ def bench_env(name: str, seed: int, finite_lp: bool, pd_cap: int | None = None) 
     return row
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--skip-finite-lp-large", action="store_true", help="no finite-horizon LP on Four Rooms")
     ap.add_argument("--env", action="append", help="only these environments (default: all three)")
     ap.add_argument("--pd-cap-large", type=int, default=200, help="primal-dual evaluations cap on Four Rooms")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "planners.json"))
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     prev = json.loads(Path(args.out).read_text())["results"] if Path(args.out).exists() else []
     rows = []
     for name, seed in ENVS:
@@ -104,10 +105,10 @@ def main() -> None:
     out = {"machine": platform.platform(), "python": platform.python_version(), "numpy": np.__version__,
            "targets": {"grid_small_s": 1.0, "grid_four_rooms_13x13_s": 5.0, "lp_discounted_169x4_ms": 50.0},
            "results": rows}
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(out, indent=1, default=float) + "\n")
+    write_json(args.out, out, __file__, indent=1, sort_keys=False, default=float)
     print(f"-> {args.out}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

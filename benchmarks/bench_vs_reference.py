@@ -23,7 +23,6 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import json  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -31,6 +30,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
+from _results import write_json  # noqa: E402  (benchmarks/_results.py)
 from reward_privacy import anti_rewards, envs, planners  # noqa: E402
 from reward_privacy.observers import mce_paper  # noqa: E402
 
@@ -86,7 +86,7 @@ def timed(env: str, algo: str, seeds) -> dict:
             **out}
 
 
-def main() -> None:
+def main() -> int:
     torch.set_num_threads(1)
     rows = [timed(env, algo, seeds) for env, algo, seeds in CELLS]
     for r in rows:
@@ -96,14 +96,11 @@ def main() -> None:
     out = {"cells": rows, "min_cpu_ratio": min(measured),
            "total_cpu_s": sum(r["cpu_s"] for r in rows),
            "machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "threads": 1,
-                       "torch": torch.__version__, "load_avg_at_end": os.getloadavg()},
-           "command": ".venv/bin/python benchmarks/bench_vs_reference.py"}
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    tmp = OUT.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(out, indent=2, sort_keys=True) + "\n")
-    tmp.replace(OUT)
+                       "torch": torch.__version__, "load_avg_at_end": os.getloadavg()}}
+    write_json(OUT, out, __file__)
     print(f"min CPU ratio x{out['min_cpu_ratio']:.1f} -> {OUT}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -25,6 +25,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
+from _results import write_json  # noqa: E402  (benchmarks/_results.py)
 from reward_privacy import anti_rewards, envs, planners  # noqa: E402
 
 CASES = [("frozen_lake_5x5", 0), ("four_rooms_9x9", 11)]
@@ -77,9 +78,18 @@ def main(n_runs: int = 3) -> list[dict]:
     return rows
 
 
-if __name__ == "__main__":
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 3
+def run(argv: list[str]) -> int:
+    """``bench_w1.py [N]``: :func:`main` with N runs, then write ``benchmarks/results/w1.json``."""
+    if len(argv) > 1:
+        print(f"usage: bench_w1.py [N]; got {argv!r}", file=sys.stderr)
+        return 2
+    n = int(argv[0]) if argv else 3
     rows = main(n)
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "runs": n,
-                               "omp_num_threads": os.environ.get("OMP_NUM_THREADS"), "rows": rows}, indent=1))
+    write_json(OUT, {"machine": platform.processor() or platform.machine(), "runs": n,
+                     "omp_num_threads": os.environ.get("OMP_NUM_THREADS"), "rows": rows},
+               __file__, argv=argv, indent=1, sort_keys=False)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(run(sys.argv[1:]))

@@ -18,12 +18,12 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import json  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from _results import write_json, write_text  # noqa: E402  (benchmarks/_results.py)
 from reward_privacy import anti_rewards, envs, planners  # noqa: E402
 from reward_privacy.observers import mce_paper  # noqa: E402
 
@@ -43,7 +43,7 @@ def pearsons(mdp, ref, r_minus: np.ndarray, seed: int) -> np.ndarray:
     return np.array([abs(np.corrcoef(R, x)[0, 1]) for x in rec])
 
 
-def main() -> None:
+def main() -> int:
     rows = []
     for env, seed in CASES:
         mdp = envs.make(env, seed)
@@ -63,16 +63,11 @@ def main() -> None:
         rows += [{"env": env, "seed": seed, "metric": k, "value": v} for k, v in vals.items()]
         print(env, seed, {k: round(v, 4) for k, v in vals.items()})
     df = pd.DataFrame(rows)
-    OUT.mkdir(parents=True, exist_ok=True)
-    tmp = OUT / "w1_sensitivity.csv.tmp"
-    df.to_csv(tmp, index=False)
-    tmp.replace(OUT / "w1_sensitivity.csv")
+    write_text(OUT / "w1_sensitivity.csv", df.to_csv(index=False))
     summary = {m: float(df[df["metric"] == m]["value"].max()) for m in df["metric"].unique()}
-    js = {"command": ".venv/bin/python benchmarks/bench_w1_sensitivity.py", "cases": CASES, "max_over_cases": summary}
-    tmp = OUT / "w1_sensitivity.json.tmp"
-    tmp.write_text(json.dumps(js, indent=2, sort_keys=True) + "\n")
-    tmp.replace(OUT / "w1_sensitivity.json")
+    write_json(OUT / "w1_sensitivity.json", {"cases": CASES, "max_over_cases": summary}, __file__)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -1,0 +1,91 @@
+"""benchmarks/: every results JSON names the command that regenerates it; every script writes one.
+
+Static checks only (no benchmark is run).
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import shlex
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+BENCH = ROOT / "benchmarks"
+RESULTS = BENCH / "results"
+SCRIPTS = sorted(BENCH.glob("bench_*.py"))
+# Results written by something other than a benchmark script: file -> its writer (see benchmarks/README.md).
+NOT_FROM_BENCH = {"dag.json": ROOT / "workflow" / "scripts" / "provenance.py"}
+
+
+def _script_of(command: str) -> Path:
+    """The ``benchmarks/bench_*.py`` a ``.venv/bin/python benchmarks/bench_x.py ...`` command runs."""
+    words = shlex.split(command)
+    assert len(words) >= 2 and words[0] == ".venv/bin/python", command
+    return ROOT / words[1]
+
+
+def test_there_are_scripts_and_results() -> None:
+    assert len(SCRIPTS) >= 8 and len(list(RESULTS.glob("*.json"))) >= 9
+
+
+@pytest.mark.parametrize("path", sorted(RESULTS.glob("*.json")), ids=lambda p: p.name)
+def test_results_json_names_the_script_that_regenerates_it(path: Path) -> None:
+    data = json.loads(path.read_text())
+    assert isinstance(data, dict), path.name
+    if path.name in NOT_FROM_BENCH:
+        writer = NOT_FROM_BENCH[path.name]
+        assert writer.exists() and path.name in writer.read_text(), (path.name, writer)
+        return
+    assert isinstance(data.get("command"), str), f"{path.name}: no top-level 'command'"
+    script = _script_of(data["command"])
+    assert script.parent == BENCH and script.name.startswith("bench_") and script.exists(), data["command"]
+    assert path.name in script.read_text(), f"{script.name} does not name {path.name}"
+
+
+def _written_results(script: Path) -> set[str]:
+    """The results file names a script's source mentions (string literals ending .json / .csv)."""
+    names = set()
+    for node in ast.walk(ast.parse(script.read_text())):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            for word in node.value.replace("`", " ").split():
+                if word.endswith((".json", ".csv")):
+                    names.add(Path(word).name)
+    return names
+
+
+@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
+def test_each_script_writes_json_with_its_command_atomically(script: Path) -> None:
+    src = script.read_text()
+    jsons = {n for n in _written_results(script) if n.endswith(".json")}
+    assert jsons, f"{script.name} names no results JSON"
+    assert any((RESULTS / n).exists() for n in jsons), (script.name, jsons)
+    # Results go through benchmarks/_results.py (the command field, temporary file + rename), never a bare write.
+    assert "from _results import" in src and "write_json(" in src, script.name
+    assert ".write_text(" not in src and "open(" not in src, f"{script.name} writes a file directly"
+    assert 'if __name__ == "__main__":\n    raise SystemExit(' in src, f"{script.name}: exit status not returned"
+
+
+def test_every_result_file_is_documented() -> None:
+    readme = (BENCH / "README.md").read_text()
+    for path in sorted(RESULTS.iterdir()):
+        assert f"results/{path.name}" in readme, path.name
+    for script in SCRIPTS:
+        assert f"`{script.name}`" in readme, script.name
+
+
+def test_results_helper_adds_the_command_and_replaces_atomically(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.syspath_prepend(str(BENCH))
+    import _results
+
+    out = tmp_path / "x.json"
+    out.write_text("old")
+    cmd = _results.write_json(out, {"a": 1}, BENCH / "bench_core.py", argv=["--repeats", "2 words"])
+    assert cmd == ".venv/bin/python benchmarks/bench_core.py --repeats '2 words'"
+    assert json.loads(out.read_text()) == {"a": 1, "command": cmd}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.json"]  # no temporary file left behind
+    monkeypatch.setattr(sys, "argv", ["benchmarks/bench_w1.py", "5"])
+    assert _results.command(BENCH / "bench_w1.py") == ".venv/bin/python benchmarks/bench_w1.py 5"
