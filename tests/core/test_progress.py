@@ -135,6 +135,21 @@ def test_dqfn_batched_same_floats_with_and_without_bar(mdp, capsys) -> None:
         assert a.diagnostics["final_loss"] == b.diagnostics["final_loss"]
 
 
+@pytest.mark.parametrize("name", ["mce_paper", "mce_imitation", "mce_exact", "irl_max", "irl_random", "iq_learn"])
+def test_every_observer_takes_progress(mdp, demo, capsys, name: str) -> None:
+    from reward_privacy import observers
+    from reward_privacy.rollout import sample_trajectories
+
+    if name == "iq_learn":
+        pi = solvers.solve(mdp, inverse_temperature=2.0).policy
+        kw = dict(trajectories=sample_trajectories(mdp, pi, 4, np.random.default_rng(0)), n_updates=30)
+    else:
+        kw = dict(state_occupancy=demo, max_iter=20)
+    off, on = _quiet_then_loud(capsys, lambda p: observers.observe(name, mdp, seed=1, progress=p, **kw),
+                               "IQ-Learn" if name == "iq_learn" else "MCE-IRL")
+    assert off.reward.tobytes() == on.reward.tobytes()
+
+
 def test_cli_observe_quiet_off_a_terminal_and_shows_a_bar_on_one(mdp, demo, tmp_path, monkeypatch, capsys) -> None:
     mdp.save(tmp_path / "mdp.npz")
     save_npz(tmp_path / "pol.npz", state_occupancy=demo)
