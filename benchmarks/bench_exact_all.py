@@ -23,8 +23,9 @@ import numpy as np
 import yaml
 
 from reward_privacy import anti_rewards, envs, planners
-from reward_privacy.io_utils import write_json
 from reward_privacy.planners import exact
+
+from _results import write_json  # noqa: E402  (benchmarks/_results.py; the script's folder is on sys.path)
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = Path(__file__).parent / "results" / "exact_all.json"
@@ -75,7 +76,7 @@ def run_pair(key: str, seed: int, repeats: int = 1) -> dict:
     }
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3, help="timed solves per pair (the best is kept)")
     ap.add_argument("--out", default=str(OUT))
@@ -92,14 +93,14 @@ def main() -> None:
     summary = {e: {"median_s": float(np.median(v)), "max_s": float(np.max(v)), "n_seeds": len(v)}
                for e, v in sorted(by_env.items())}
     write_json(args.out, {
-        "command": f".venv/bin/python benchmarks/bench_exact_all.py --repeats {args.repeats}",
         "machine": {"python": platform.python_version(), "numpy": np.__version__, "platform": platform.platform(),
                     "note": "shared 2-core machine: CPU seconds (time.process_time), best of the repeats"},
         "tolerances": {"feasibility_rel": FEAS_TOL, "certificate_rel": CERT_TOL},
         "all_ok": all(r["ok"] for r in rows), "n_pairs": len(rows), "by_env": summary, "pairs": rows,
-    })
+    }, __file__)
     print(f"{len(rows)} pairs, all ok: {all(r['ok'] for r in rows)} -> {args.out}")
+    return 0 if all(r["ok"] for r in rows) else 1
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

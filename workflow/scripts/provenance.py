@@ -60,6 +60,7 @@ def main(sm) -> None:
     lines += ["", "## Config", "", "```yaml", yaml.safe_dump(sm.params.cfg["config"], sort_keys=True).rstrip(), "```", ""]
     write_text(sm.output[0], "\n".join(lines))
     write_json(sm.output[1], {
+        "command": "make reproduce",  # the paper profile, cold (rm -rf results first) for the wall time
         "total_wall_s": round(span, 1),
         "summed_job_wall_s": round(float(jobs["s"].sum()), 1),
         "summed_job_cpu_s": round(float(jobs["cpu_s"].sum()), 1),
