@@ -2,7 +2,10 @@
 
 Conventions (the authors' code, ``original_code.md`` section 0):
 
-- ``P[s, a, s2]`` is the transition tensor, shape (S, A, S); each row ``P[s, a, :]`` sums to 1.
+- ``P[s, a, s2]`` is the transition tensor, shape (S, A, S); each row ``P[s, a, :]`` sums to 1. It may
+  instead be given sparse: a ``scipy.sparse`` matrix of shape (S*A, S), row ``s*A + a`` holding
+  ``P[s, a, :]``; it is validated and kept sparse (CSR), never densified (``mdp.P`` then raises; the
+  solvers take ``mdp.P_csr``).
 - ``reward`` is state-only, shape (S,), or state-action, shape (S, A). The reward of a step is that of
   the pre-transition state (and action).
 - ``horizon`` H is an int >= 1 (a fixed-length episode of H steps, t = 0..H-1), or ``None`` for the
@@ -20,9 +23,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse as sp
 
 __all__ = [
     "ATOL_STOCHASTIC",
+    "DenseTransitionsUnavailable",
     "FEATURE_KINDS",
     "TabularMDP",
     "atomic_write_bytes",
@@ -50,12 +55,84 @@ def _fmt(x: object) -> str:
     return s if len(s) <= 80 else s[:77] + "..."
 
 
+class DenseTransitionsUnavailable(ValueError):
+    """``mdp.P`` (the dense (S, A, S) tensor) was asked of an MDP that stores its transitions sparse."""
+
+
+def _check_csr(x: object) -> sp.csr_matrix:
+    """A validated private CSR copy (S*A, S) of a sparse transition matrix (canonical: duplicates summed,
+    explicit zeros dropped, column indices sorted), read-only; never densified."""
+    if x.ndim != 2 or x.shape[1] == 0 or x.shape[0] == 0 or x.shape[0] % x.shape[1] != 0:
+        raise ValueError(f"P: sparse shape {x.shape} is not allowed; expected (S*A, S) with S, A >= 1 "
+                         "(row s*A + a holds P[s, a, :])")
+    try:
+        csr = sp.csr_matrix(x, dtype=np.float64, copy=True)
+    except (TypeError, ValueError):
+        raise ValueError(f"P: {_fmt(x)} is not a numeric sparse matrix") from None
+    S = csr.shape[1]
+    A = csr.shape[0] // S
+    data = csr.data
+    if not np.all(np.isfinite(data)):
+        k = int(np.flatnonzero(~np.isfinite(data))[0])
+        row = int(np.searchsorted(csr.indptr, k, side="right") - 1)
+        raise ValueError(f"P: contains NaN or inf ({float(data[k])!r} at [s, a, s2] = {(row // A, row % A, int(csr.indices[k]))}); "
+                         "every entry must be a finite probability")
+    csr.sum_duplicates()  # also sorts the column indices
+    csr.eliminate_zeros()
+    if csr.nnz and csr.data.min() < 0:
+        k = int(np.argmin(csr.data))
+        row = int(np.searchsorted(csr.indptr, k, side="right") - 1)
+        raise ValueError(
+            f"P: negative probability {float(csr.data[k])!r} at [s, a, s2] = {(row // A, row % A, int(csr.indices[k]))}; "
+            "entries must be >= 0"
+        )
+    rows = np.add.reduceat(csr.data, csr.indptr[:-1]) if csr.nnz else np.zeros(csr.shape[0])
+    rows[np.diff(csr.indptr) == 0] = 0.0  # reduceat gives the next row's first entry for an empty row
+    bad = np.flatnonzero(np.abs(rows - 1.0) > ATOL_STOCHASTIC)
+    if bad.size:
+        row = int(bad[0])
+        raise ValueError(
+            f"P: row P[{row // A}, {row % A}, :] (sparse row {row}) sums to {float(rows[row])!r}, not 1 "
+            f"(tolerance {ATOL_STOCHASTIC}); P must be row-stochastic"
+        )
+    csr.sort_indices()
+    for arr in (csr.data, csr.indices, csr.indptr):
+        arr.flags.writeable = False
+    return csr
+
+
+class _Transitions:
+    """The descriptor behind the ``P`` field: a dense MDP returns its (S, A, S) array; a sparse one
+    raises :class:`DenseTransitionsUnavailable` (nothing densifies it by accident)."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, obj: object, owner: type | None = None) -> np.ndarray:
+        if obj is None:
+            raise AttributeError(self.name)  # no class-level default: P stays a required field
+        P = obj.__dict__[self.name]
+        if sp.issparse(P):
+            S = P.shape[1]
+            raise DenseTransitionsUnavailable(
+                f"P: MDP {obj.name!r} stores its transitions sparse (CSR {P.shape[0]} x {S}, {P.nnz} non-zeros); "
+                f"the dense (S, A, S) = ({S}, {P.shape[0] // S}, {S}) array is not built. Use mdp.P_csr "
+                "(rows s*A + a) or mdp.transitions, or mdp.densified() for a dense copy of a small MDP"
+            )
+        return P
+
+    def __set__(self, obj: object, value: object) -> None:
+        obj.__dict__[self.name] = value
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class TabularMDP:
     """A finite MDP with known model.
 
     Attributes:
-        P: transition tensor ``P[s, a, s2]``, shape (S, A, S), rows summing to 1.
+        P: transition tensor ``P[s, a, s2]``, shape (S, A, S), rows summing to 1; or given as a
+            ``scipy.sparse`` matrix (S*A, S) (row ``s*A + a``), stored as CSR: then reading ``mdp.P``
+            raises :class:`DenseTransitionsUnavailable` and ``mdp.P_csr`` / ``mdp.transitions`` hold it.
         reward: true reward, shape (S,) (state-only) or (S, A).
         gamma: discount in [0, 1].
         horizon: episode length H >= 1, or None for infinite horizon.
@@ -66,7 +143,7 @@ class TabularMDP:
             return) or "zero" (E_hat = 0, as the authors' Frozen Lake).
     """
 
-    P: np.ndarray
+    P: np.ndarray = _Transitions()  # type: ignore[assignment]
     reward: np.ndarray
     gamma: float
     horizon: int | None
@@ -75,13 +152,12 @@ class TabularMDP:
     grid_shape: tuple[int, int] | None = None
     baseline: str = "uniform"
 
-    def __post_init__(self) -> None:
-        P = _as_float_array("P", self.P)
-        R = _as_float_array("reward", self.reward)
-        mu = _as_float_array("start", self.start)
+    @staticmethod
+    def _check_dense(x: object) -> np.ndarray:
+        """A validated private float64 copy of a dense P (S, A, S)."""
+        P = _as_float_array("P", x)
         if P.ndim != 3 or P.shape[0] != P.shape[2] or 0 in P.shape:
             raise ValueError(f"P: shape {P.shape} is not allowed; expected (S, A, S) with S, A >= 1")
-        S, A, _ = P.shape
         if not np.all(np.isfinite(P)):
             raise ValueError("P: contains NaN or inf; every entry must be a finite probability")
         if P.min() < 0:
@@ -98,6 +174,18 @@ class TabularMDP:
                 f"P: row P[{s}, {a}, :] sums to {row[s, a]!r}, not 1 (tolerance {ATOL_STOCHASTIC}); "
                 "P must be row-stochastic"
             )
+        return P
+
+    def __post_init__(self) -> None:
+        raw = self.__dict__["P"]
+        if sp.issparse(raw):
+            P = _check_csr(raw)
+            S, A = P.shape[1], P.shape[0] // P.shape[1]
+        else:
+            P = self._check_dense(raw)
+            S, A, _ = P.shape
+        R = _as_float_array("reward", self.reward)
+        mu = _as_float_array("start", self.start)
         if R.shape not in ((S,), (S, A)):
             raise ValueError(f"reward: shape {R.shape} is not allowed; expected ({S},) or ({S}, {A})")
         if not np.all(np.isfinite(R)):
@@ -141,7 +229,7 @@ class TabularMDP:
             object.__setattr__(self, "grid_shape", gs)
         if self.baseline not in BASELINE_KINDS:
             raise ValueError(f"baseline: {self.baseline!r} is not allowed; expected one of {BASELINE_KINDS}")
-        for arr in (P, R, mu):
+        for arr in (R, mu) if sp.issparse(P) else (P, R, mu):
             arr.flags.writeable = False
         object.__setattr__(self, "P", P)
         object.__setattr__(self, "reward", R)
@@ -152,11 +240,54 @@ class TabularMDP:
     # ------------------------------------------------------------------ shapes
     @property
     def n_states(self) -> int:
-        return int(self.P.shape[0])
+        P = self.__dict__["P"]
+        return int(P.shape[1] if sp.issparse(P) else P.shape[0])
 
     @property
     def n_actions(self) -> int:
-        return int(self.P.shape[1])
+        P = self.__dict__["P"]
+        return int(P.shape[0] // P.shape[1] if sp.issparse(P) else P.shape[1])
+
+    # ------------------------------------------------------------- transitions
+    @property
+    def is_sparse(self) -> bool:
+        """True when the transitions are stored as CSR (S*A, S) (``mdp.P`` is then unavailable)."""
+        return sp.issparse(self.__dict__["P"])
+
+    @property
+    def transitions(self) -> np.ndarray | sp.csr_matrix:
+        """The stored transitions: the dense ``P[s, a, s2]`` (S, A, S) or the CSR (S*A, S), read-only."""
+        return self.__dict__["P"]
+
+    @property
+    def P_csr(self) -> sp.csr_matrix:
+        """The transitions as CSR (S*A, S), row ``s*A + a`` = ``P[s, a, :]``: the stored matrix of a sparse
+        MDP; for a dense one a new CSR of its non-zeros (canonical, sorted column indices)."""
+        P = self.__dict__["P"]
+        if sp.issparse(P):
+            return P
+        return sp.csr_matrix(P.reshape(P.shape[0] * P.shape[1], P.shape[2]))
+
+    @property
+    def nnz(self) -> int:
+        """The number of non-zero transition probabilities."""
+        P = self.__dict__["P"]
+        return int(P.nnz if sp.issparse(P) else np.count_nonzero(P))
+
+    def densified(self) -> TabularMDP:
+        """The same MDP with a dense P (S, A, S) (a copy; memory S^2 A: for small MDPs and tests)."""
+        if not self.is_sparse:
+            return self
+        S, A = self.n_states, self.n_actions
+        return self.replace(P=self.transitions.toarray().reshape(S, A, S))
+
+    def __repr__(self) -> str:
+        parts = []
+        for f in dataclasses.fields(self):
+            v = self.__dict__[f.name]
+            shown = (f"<CSR {v.shape[0]}x{v.shape[1]}, {v.nnz} non-zeros>" if sp.issparse(v) else repr(v))
+            parts.append(f"{f.name}={shown}")
+        return f"{type(self).__qualname__}({', '.join(parts)})"
 
     @property
     def reward_sa(self) -> np.ndarray:
@@ -174,7 +305,8 @@ class TabularMDP:
         return state_features(self.n_states, kind)
 
     def replace(self, **changes: object) -> TabularMDP:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again; a sparse P stays sparse)."""
+        changes.setdefault("P", self.transitions)
         return dataclasses.replace(self, **changes)
 
     def grid_coords(self) -> np.ndarray:
@@ -187,8 +319,16 @@ class TabularMDP:
 
     # --------------------------------------------------------------------- I/O
     def to_arrays(self) -> dict[str, np.ndarray]:
+        """The arrays of the ``.npz`` format; a sparse P is written as its CSR parts ``P_data``,
+        ``P_indices``, ``P_indptr``, ``P_shape`` (S*A, S) instead of ``P``."""
+        if self.is_sparse:
+            csr = self.transitions
+            trans = {"P_data": csr.data, "P_indices": csr.indices, "P_indptr": csr.indptr,
+                     "P_shape": np.asarray(csr.shape, dtype=np.int64)}
+        else:
+            trans = {"P": self.P}
         d = {
-            "P": self.P,
+            **trans,
             "R": self.reward,
             "start": self.start,
             "gamma": np.float64(self.gamma),
@@ -202,7 +342,9 @@ class TabularMDP:
 
     @classmethod
     def from_arrays(cls, d: dict[str, np.ndarray], source: str = "arrays") -> TabularMDP:
-        missing = [k for k in ("P", "R", "start", "gamma", "horizon") if k not in d]
+        sparse_keys = ("P_data", "P_indices", "P_indptr", "P_shape")
+        has_csr = "P" not in d and all(k in d for k in sparse_keys)
+        missing = [k for k in ("R", "start", "gamma", "horizon") if k not in d] + ([] if has_csr or "P" in d else ["P"])
         if missing:
             raise ValueError(f"{source}: missing keys {missing}; an MDP file needs P, R, start, gamma, horizon")
         for key in ("gamma", "horizon"):
@@ -213,8 +355,18 @@ class TabularMDP:
             raise ValueError(f"{source}: horizon {h!r} is not an integer; expected an int (0 = infinite)")
         H = int(h)
         gs = d.get("grid_shape")
+        if has_csr:
+            shape = tuple(int(x) for x in np.asarray(d["P_shape"]).reshape(-1))
+            try:
+                P = sp.csr_matrix((np.asarray(d["P_data"]), np.asarray(d["P_indices"]), np.asarray(d["P_indptr"])),
+                                  shape=shape)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"{source}: P_data / P_indices / P_indptr / P_shape {shape} are not a CSR matrix "
+                                 f"({exc})") from None
+        else:
+            P = np.asarray(d["P"])
         return cls(
-            P=np.asarray(d["P"]),
+            P=P,
             reward=np.asarray(d["R"]),
             gamma=float(np.asarray(d["gamma"])),
             horizon=None if H == 0 else H,

@@ -20,6 +20,7 @@ import weakref
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from scipy.special import logsumexp
 from threadpoolctl import ThreadpoolController
 
@@ -109,8 +110,10 @@ def _finite_horizon(mdp: TabularMDP) -> int:
     return int(mdp.horizon)
 
 
-def _P_flat(mdp: TabularMDP) -> np.ndarray:
-    """P reshaped to (S*A, S): ``P_flat[s*A + a, s2] = P[s, a, s2]``."""
+def _P_flat(mdp: TabularMDP) -> np.ndarray | sp.csr_matrix:
+    """P as (S*A, S): ``P_flat[s*A + a, s2] = P[s, a, s2]`` (the stored CSR of a sparse MDP)."""
+    if mdp.is_sparse:
+        return mdp.P_csr
     return mdp.P.reshape(mdp.n_states * mdp.n_actions, mdp.n_states)
 
 
@@ -155,11 +158,16 @@ class _TransitionOps:
 
 
 def transition_ops(mdp: TabularMDP) -> _TransitionOps:
-    """The (cached) transition operators of ``mdp``."""
+    """The (cached) transition operators of ``mdp``: CSR for a sparse MDP (its stored matrix and its
+    transpose) or for a dense P with few non-zeros; dense BLAS products otherwise."""
     ops = _OPS.get(mdp)
     if ops is None:
         Pf = _P_flat(mdp)
-        if np.count_nonzero(Pf) < SPARSE_DENSITY * Pf.size:
+        if mdp.is_sparse:
+            PT = Pf.T.tocsr()  # (S, S*A), column indices sorted as csr_matrix(dense.T) has them
+            PT.sort_indices()
+            ops = _TransitionOps(Pf, PT, True)
+        elif np.count_nonzero(Pf) < SPARSE_DENSITY * Pf.size:
             ops = _TransitionOps(sp.csr_matrix(Pf), sp.csr_matrix(Pf.T), True)
         else:
             ops = _TransitionOps(Pf, np.ascontiguousarray(Pf.T), False)
@@ -400,9 +408,22 @@ def soft_vi_discounted(
     return V, Q, np.exp(Q - V[:, None])
 
 
-def _P_pi(mdp: TabularMDP, pi: np.ndarray) -> np.ndarray:
-    """``P_pi[s, s2] = sum_a pi[s, a] P[s, a, s2]``."""
+def _P_pi(mdp: TabularMDP, pi: np.ndarray) -> np.ndarray | sp.csr_matrix:
+    """``P_pi[s, s2] = sum_a pi[s, a] P[s, a, s2]`` (S, S): dense, or CSR for a sparse MDP."""
+    if mdp.is_sparse:
+        S, A = mdp.n_states, mdp.n_actions
+        # row s of P_pi sums rows s*A .. s*A + A - 1 of P_flat weighted by pi[s, :]
+        sel = sp.csr_matrix((np.asarray(pi, dtype=np.float64).reshape(-1), np.arange(S * A),
+                             np.arange(0, S * A + 1, A)), shape=(S, S * A))
+        return (sel @ mdp.P_csr).tocsr()
     return np.einsum("sa,sat->st", pi, mdp.P)
+
+
+def _solve_I_minus(mdp: TabularMDP, M: np.ndarray | sp.csr_matrix, g: float, b: np.ndarray) -> np.ndarray:
+    """``x = (I - g M)^{-1} b`` for an (S, S) M: a dense solve, or a sparse LU for a sparse MDP."""
+    if sp.issparse(M):
+        return np.asarray(spla.spsolve((sp.identity(mdp.n_states, format="csc") - g * M).tocsc(), b))
+    return np.linalg.solve(np.eye(mdp.n_states) - g * M, b)
 
 
 def soft_policy_iteration(
@@ -423,11 +444,14 @@ def soft_policy_iteration(
     S, A = mdp.n_states, mdp.n_actions
     Pf = _P_flat(mdp)
     pi = uniform_policy(mdp)
-    eye = np.eye(S)
+    eye = None if mdp.is_sparse else np.eye(S)
     V = np.zeros(S)
     for _ in range(max_iter):
         ent = -(pi * np.log(np.where(pi > 0, pi, 1.0))).sum(axis=1)
-        V_new = np.linalg.solve(eye - g * _P_pi(mdp, pi), (pi * r).sum(axis=1) + ent)
+        if eye is None:
+            V_new = _solve_I_minus(mdp, _P_pi(mdp, pi), g, (pi * r).sum(axis=1) + ent)
+        else:
+            V_new = np.linalg.solve(eye - g * _P_pi(mdp, pi), (pi * r).sum(axis=1) + ent)
         Q = r + g * (Pf @ V_new).reshape(S, A)
         pi = np.exp(Q - logsumexp(Q, axis=1, keepdims=True))
         done = np.max(np.abs(V_new - V)) < tol
@@ -447,7 +471,7 @@ def occupancy_discounted(mdp: TabularMDP, policy: np.ndarray, *, start: np.ndarr
     g = _check_discount(mdp)
     pi = np.asarray(policy, dtype=np.float64)
     mu = mdp.start if start is None else np.asarray(start, dtype=np.float64)
-    d = np.linalg.solve(np.eye(mdp.n_states) - g * _P_pi(mdp, pi).T, mu)
+    d = _solve_I_minus(mdp, _P_pi(mdp, pi).T, g, mu)
     return Occupancy(state=d, state_action=d[:, None] * pi)
 
 
@@ -458,7 +482,7 @@ def policy_evaluation_discounted(
     g = _check_discount(mdp)
     pi = np.asarray(policy, dtype=np.float64)
     r = as_reward_sa(mdp, reward)
-    return np.linalg.solve(np.eye(mdp.n_states) - g * _P_pi(mdp, pi), (pi * r).sum(axis=1))
+    return _solve_I_minus(mdp, _P_pi(mdp, pi), g, (pi * r).sum(axis=1))
 
 
 # -------------------------------------------------------- reference returns

@@ -63,7 +63,7 @@ def test_make_is_deterministic_and_leaves_global_numpy_state_alone(name, tmp_pat
     a.save(tmp_path / "a.npz")
     b.save(tmp_path / "b.npz")
     assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
-    assert np.all(np.abs(a.P.sum(-1) - 1) <= 1e-8)
+    assert np.all(np.abs(np.asarray(a.P_csr.sum(axis=1)) - 1) <= 1e-8)  # dense or sparse P
     assert a.features("rbf50").shape == (a.n_states, 50) and a.features("onehot").shape == (a.n_states,) * 2
 
 

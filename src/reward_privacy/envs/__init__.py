@@ -10,7 +10,9 @@ Base names and their parameters:
 - ``four_rooms`` (room_size=4, n_doors=None | int | "random"): :func:`.four_rooms.four_rooms`;
 - ``four_rooms_minigrid``: :func:`.four_rooms_minigrid.four_rooms_minigrid`;
 - ``cyber_mtd`` (seed = version 0..9): :func:`.cyber_mtd.cyber_mtd`;
-- ``cyber_mtd_paper`` (seed = AD network 0..9, noise=0.0): :func:`.cyber_mtd.cyber_mtd_paper`.
+- ``cyber_mtd_paper`` (seed = AD network 0..9, noise=0.0): :func:`.cyber_mtd.cyber_mtd_paper`;
+- ``open_grid`` (side=10, slip=0.2, horizon=200, gamma=0.99, n_bumps=8): :func:`.open_grid.open_grid`,
+  an open grid of any size with a sparse (CSR) P (not a paper environment: the scaling benchmark's).
 
 Paper aliases (the keys of ``targets.yaml``): ``frozen_lake_5x5``, ``frozen_lake_10x10``,
 ``four_rooms_9x9`` (room_size 4), ``four_rooms_13x13`` (room_size 6), ``cyber_security``
@@ -23,7 +25,7 @@ from collections.abc import Callable
 from typing import Any
 
 from ..mdp import TabularMDP
-from . import cyber_mtd, four_rooms, four_rooms_minigrid, frozen_lake, random_mdp
+from . import cyber_mtd, four_rooms, four_rooms_minigrid, frozen_lake, open_grid, random_mdp
 from .four_rooms_minigrid import render_four_rooms
 
 __all__ = ["ALIASES", "BASE_NAMES", "make", "names", "render_four_rooms"]
@@ -35,6 +37,7 @@ _BUILDERS: dict[str, tuple[Callable[..., TabularMDP], tuple[str, ...]]] = {
     "four_rooms_minigrid": (four_rooms_minigrid.four_rooms_minigrid, ()),
     "cyber_mtd": (cyber_mtd.cyber_mtd, ("noise", "weights", "horizon")),
     "cyber_mtd_paper": (cyber_mtd.cyber_mtd_paper, ("noise", "weights")),
+    "open_grid": (open_grid.open_grid, ("side", "slip", "horizon", "gamma", "n_bumps")),
 }
 BASE_NAMES = tuple(_BUILDERS)
 

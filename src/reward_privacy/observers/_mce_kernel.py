@@ -33,6 +33,7 @@ import scipy.sparse as sp
 
 CACHE = True
 DENSE_K = 16  # above this many successors per (s, a) the kernel uses BLAS products
+DENSE_MAX_BYTES = 256 * 2**20  # ... unless P was given sparse and its dense (S*A, S) would exceed this
 LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that n * LN2_HI is exact for |n| < 2^11
 LN2_LO = 1.90821492927058770002e-10
 LOG2E = 1.4426950408889634
@@ -312,7 +313,7 @@ def _occupancy_kernel_dense(Pf, PfT, r, start, gamma, H, terms, A, pi, out):  # 
 
 
 def _reach_closed(P: np.ndarray, start: np.ndarray) -> np.ndarray:
-    """(S,) bool: states reachable from the start's support under any actions."""
+    """(S,) bool: states reachable from the start's support under any actions (P dense (S, A, S))."""
     S = P.shape[0]
     succ = (P.reshape(S, -1, S) > 0).any(axis=1)  # succ[s, s2]
     seen = start > 0
@@ -323,6 +324,38 @@ def _reach_closed(P: np.ndarray, start: np.ndarray) -> np.ndarray:
         seen = nxt
 
 
+def _reach_closed_csr(P_csr: sp.csr_matrix, n_actions: int, start: np.ndarray) -> np.ndarray:
+    """:func:`_reach_closed` for a CSR P (S*A, S): a breadth-first search over the stored entries
+    (memory O(nnz), never S x S dense)."""
+    n_rows, S = P_csr.shape
+    A = int(n_actions)
+    counts = np.diff(P_csr.indptr)
+    src = np.repeat(np.arange(n_rows) // A, counts)  # the state of each stored entry
+    # state-level successor lists succ[s] = union over a of the columns of rows s*A + a (CSR (S, S))
+    succ = sp.csr_matrix((np.ones(src.size, dtype=bool), (src, P_csr.indices)), shape=(S, S))
+    seen = np.asarray(start) > 0
+    frontier = np.flatnonzero(seen)
+    while frontier.size:
+        nxt = np.unique(succ[frontier].indices)
+        frontier = nxt[~seen[nxt]]
+        seen[frontier] = True
+    return seen
+
+
+def _padded_rows(csr: sp.csr_matrix, S: int, A: int, k_min: int = 4) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(nxt, prob, K)`` (S*A, K), K = max(k_min, most successors of a row): each row's entries in CSR
+    order, then padding of probability 0, slot k pointing at sink row S + k."""
+    counts = np.diff(csr.indptr)
+    K = max(int(counts.max(initial=0)), k_min)
+    nxt = np.tile(S + np.arange(K, dtype=np.int64), (S * A, 1))
+    prob = np.zeros((S * A, K))
+    rows = np.repeat(np.arange(S * A), counts)
+    slot = np.arange(csr.nnz) - np.repeat(csr.indptr[:-1], counts)
+    nxt[rows, slot] = csr.indices
+    prob[rows, slot] = csr.data
+    return nxt, prob, K
+
+
 class LearnerOccupancy:
     """``occ(r (B, S)) -> (B, S)``: the learner's discounted state occupancy over ``terms`` steps.
 
@@ -330,28 +363,38 @@ class LearnerOccupancy:
     (more than ``DENSE_K`` successors), BLAS products; call it with BLAS limited to one thread.
     """
 
-    def __init__(self, P: np.ndarray, start: np.ndarray, gamma: float, horizon: int, terms: int | None = None):
-        S_all, A, _ = P.shape
-        P = np.asarray(P, dtype=np.float64)
-        # States never reached (walls) keep occupancy 0 exactly and no reached state leads to them:
-        # the recursion runs on the reached ones only, in their original order.
-        self.live = _reach_closed(P, np.asarray(start))
-        live_ix = np.flatnonzero(self.live)
-        S = live_ix.size
-        csr = sp.csr_matrix(P[live_ix][:, :, live_ix].reshape(S * A, S))
+    def __init__(self, P: np.ndarray | sp.csr_matrix, start: np.ndarray, gamma: float, horizon: int,
+                 terms: int | None = None, n_actions: int | None = None):
+        """P: dense ``P[s, a, s2]`` (S, A, S), or CSR (S*A, S) (row ``s*A + a``) with ``n_actions`` given:
+        the successor lists are then built from the CSR entries (never densified)."""
+        if sp.issparse(P):
+            if n_actions is None:
+                raise ValueError("n_actions: None with a sparse P (S*A, S); give the number of actions A")
+            A, S_all = int(n_actions), int(P.shape[1])
+            P_csr = sp.csr_matrix(P, dtype=np.float64)
+            self.live = _reach_closed_csr(P_csr, A, np.asarray(start))
+            live_ix = np.flatnonzero(self.live)
+            S = live_ix.size
+            rows = (live_ix[:, None] * A + np.arange(A)[None, :]).reshape(-1)  # the (s, a) rows of live s
+            csr = sp.csr_matrix(P_csr[rows][:, live_ix])
+        else:
+            S_all, A, _ = P.shape
+            P = np.asarray(P, dtype=np.float64)
+            # States never reached (walls) keep occupancy 0 exactly and no reached state leads to them:
+            # the recursion runs on the reached ones only, in their original order.
+            self.live = _reach_closed(P, np.asarray(start))
+            live_ix = np.flatnonzero(self.live)
+            S = live_ix.size
+            csr = sp.csr_matrix(P[live_ix][:, :, live_ix].reshape(S * A, S))
         csr.sort_indices()
-        counts = np.diff(csr.indptr)
-        K = max(int(counts.max()), 4)  # padded to 4 at least: the unrolled kernel takes K == 4
         # padding: probability 0, slot k pointing at sink row S + k (distinct rows, so the compiler's
-        # alias checks pass; the generic kernel maps them back to state 0)
-        self.nxt = np.tile(S + np.arange(K, dtype=np.int64), (S * A, 1))
-        self.prob = np.zeros((S * A, K))
-        for row in range(S * A):
-            lo, hi = csr.indptr[row], csr.indptr[row + 1]
-            self.nxt[row, : hi - lo] = csr.indices[lo:hi]
-            self.prob[row, : hi - lo] = csr.data[lo:hi]
+        # alias checks pass; the generic kernel maps them back to state 0); at least 4 slots: the
+        # unrolled kernel takes K == 4
+        self.nxt, self.prob, K = _padded_rows(csr, S, A)
         self.start = np.ascontiguousarray(np.asarray(start, dtype=np.float64)[live_ix])
         self.dense = K > DENSE_K  # many successors per (s, a): BLAS products beat the successor lists
+        if self.dense and sp.issparse(P) and S * S * A * 8 > DENSE_MAX_BYTES:
+            self.dense = False  # a sparse P too large to densify: the generic successor-list kernel
         if self.dense:
             self.Pf = np.ascontiguousarray(csr.toarray())
             self.PfT = np.ascontiguousarray(self.Pf.T)
@@ -385,19 +428,21 @@ class LearnerOccupancy:
 SparseLearnerOccupancy = LearnerOccupancy  # the earlier name
 
 
-def padded_successors(P: np.ndarray, k_min: int = 4) -> tuple[np.ndarray, np.ndarray]:
+def padded_successors(P: np.ndarray | sp.csr_matrix, k_min: int = 4, n_actions: int | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """``(nxt, prob)`` (S*A, K), K >= k_min: the successors of each (s, a) in increasing order, padded
-    with probability 0 pointing at sink rows S, S+1, ... (one per slot)."""
-    S, A, _ = P.shape
-    csr = sp.csr_matrix(np.asarray(P, dtype=np.float64).reshape(S * A, S))
+    with probability 0 pointing at sink rows S, S+1, ... (one per slot). P is dense (S, A, S) or CSR
+    (S*A, S) with ``n_actions`` given."""
+    if sp.issparse(P):
+        if n_actions is None:
+            raise ValueError("n_actions: None with a sparse P (S*A, S); give the number of actions A")
+        S, A = int(P.shape[1]), int(n_actions)
+        csr = sp.csr_matrix(P, dtype=np.float64)
+    else:
+        S, A, _ = P.shape
+        csr = sp.csr_matrix(np.asarray(P, dtype=np.float64).reshape(S * A, S))
     csr.sort_indices()
-    K = max(int(np.diff(csr.indptr).max()), k_min)
-    nxt = np.tile(S + np.arange(K, dtype=np.int64), (S * A, 1))
-    prob = np.zeros((S * A, K))
-    for row in range(S * A):
-        lo, hi = csr.indptr[row], csr.indptr[row + 1]
-        nxt[row, : hi - lo] = csr.indices[lo:hi]
-        prob[row, : hi - lo] = csr.data[lo:hi]
+    nxt, prob, _ = _padded_rows(csr, S, A, k_min)
     return nxt, prob
 
 

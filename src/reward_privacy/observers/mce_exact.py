@@ -34,12 +34,35 @@ from ..rollout import Trajectories
 from ._mce_kernel import hessian_kernel4, padded_successors
 from .base import ObserverResult, check_occupancy, demo_occupancy
 
-__all__ = ["DEFAULTS", "METHODS", "dual", "dual_hessian", "fit", "observe"]
+__all__ = ["DEFAULTS", "MAX_HESSIAN_BYTES", "METHODS", "check_hessian_budget", "dual", "dual_hessian", "fit",
+           "hessian_bytes", "observe"]
 
 DEFAULTS: dict[str, Any] = {"gtol": 1e-9, "max_iter": 200, "l2": 0.0, "method": "newton"}
 METHODS = ("newton", "lbfgs")
 MIN_CURVATURE = 1e-12  # absolute floor on the damped Hessian's eigenvalues (occupancy units)
 MAX_STEP = 20.0  # largest Newton step per coordinate (reward units)
+# The exact Hessian's forward-mode pass holds dV_t for every t: (H + 1) (S + 4) S float64. Newton refuses
+# an MDP above this budget (4 GiB: S <= ~1600 at H = 200) with a ValueError instead of running out of
+# memory; L-BFGS (memory O(H S A)) has no such limit.
+MAX_HESSIAN_BYTES = 4 * 2**30
+
+
+def hessian_bytes(mdp: TabularMDP) -> int:
+    """Bytes of the exact Hessian's tangents (H + 1) (S + 4) S float64, the dominant allocation."""
+    S, H = mdp.n_states, int(mdp.horizon)
+    return 8 * (H + 1) * (S + 4) * S
+
+
+def check_hessian_budget(mdp: TabularMDP, budget: int | None = None) -> None:
+    """ValueError when the exact Hessian of ``mdp`` needs more than ``budget`` bytes (MAX_HESSIAN_BYTES)."""
+    budget = MAX_HESSIAN_BYTES if budget is None else int(budget)
+    need = hessian_bytes(mdp)
+    if need > budget:
+        raise ValueError(
+            f"method: 'newton' on MDP {mdp.name!r} with S = {mdp.n_states}, H = {mdp.horizon} needs "
+            f"{need / 2**30:.1f} GiB for the exact S x S Hessian's tangents ((H + 1) (S + 4) S float64), above "
+            f"the budget of {budget / 2**30:.1f} GiB (mce_exact.MAX_HESSIAN_BYTES); use method='lbfgs' (memory O(H S A))"
+        )
 
 
 def dual(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -61,8 +84,10 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
     ``dQ_t[j, s, a] = 1[j = s] + gamma sum_s2 P[s, a, s2] dV_{t+1}[j, s2]``,
     ``dV_t = sum_a pi_t dQ_t``, ``dpi_t = pi_t (dQ_t - dV_t)``, and forward
     ``dd_{t+1}[j] = sum_{s,a} (dd_t[j, s] pi_t + d_t[s] dpi_t[j]) P[s, a, .]``, ``Hess = sum_{t<H} gamma^t dd_t``.
-    Memory H S^2 (the dV_t) plus H S A.
+    Memory H S^2 (the dV_t) plus H S A: above :data:`MAX_HESSIAN_BYTES` a ValueError
+    (:func:`check_hessian_budget`).
     """
+    check_hessian_budget(mdp)
     nxt, prob = _successors(mdp)
     if nxt.shape[1] != 4:
         return _dual_hessian_numpy(mdp, theta, demo)
@@ -118,7 +143,7 @@ def _successors(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray]:
     """The (cached) padded successor lists of ``mdp`` (:func:`padded_successors`)."""
     out = _SUCC.get(mdp)
     if out is None:
-        out = _SUCC[mdp] = padded_successors(mdp.P)
+        out = _SUCC[mdp] = padded_successors(mdp.transitions, n_actions=mdp.n_actions)
     return out
 
 
@@ -200,6 +225,7 @@ def fit(mdp: TabularMDP, demo: np.ndarray, **params: Any) -> tuple[np.ndarray, d
     if cfg["method"] not in METHODS:
         raise ValueError(f"method: {cfg['method']!r} is not allowed; expected one of {METHODS}")
     if cfg["method"] == "newton":
+        check_hessian_budget(mdp)
         with threadpool_limits(1):  # small products: BLAS threads only contend with other processes
             x, nit, nfev = _newton(mdp, demo, l2, float(cfg["gtol"]), int(cfg["max_iter"]))
     else:

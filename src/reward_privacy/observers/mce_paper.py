@@ -262,12 +262,20 @@ def fit_batch_info(
                 raise ValueError(f"init[{k!r}]: shape {tuple(p[k].shape)}; expected {shp}")
     m = {k: torch.zeros_like(x) for k, x in p.items()}
     v = {k: torch.zeros_like(x) for k, x in p.items()}
-    P = torch.as_tensor(np.array(mdp.P), dtype=DTYPE)
+    if mdp.is_sparse and not cfg["kernel"]:
+        raise ValueError(f"kernel: False for the sparse MDP {mdp.name!r}; the torch path needs a dense P "
+                         "(S, A, S): use kernel=True (the default) or mdp.densified()")
     start = torch.as_tensor(np.array(mdp.start), dtype=DTYPE)
     demo_t = torch.as_tensor(demo, dtype=DTYPE)
     gamma, H = float(mdp.gamma), int(mdp.horizon)
-    # The compiled kernel (the same recursions; 2.3x faster than torch on Four Rooms, 1.6x on dense P)
-    kernel = LearnerOccupancy(mdp.P, mdp.start, gamma, H) if cfg["kernel"] else None
+    # The compiled kernel (the same recursions; 2.3x faster than torch on Four Rooms, 1.6x on dense P);
+    # a sparse MDP hands it the CSR (S*A, S)
+    if cfg["kernel"]:
+        P = None
+        kernel = LearnerOccupancy(mdp.transitions, mdp.start, gamma, H, n_actions=mdp.n_actions)
+    else:
+        P = torch.as_tensor(np.array(mdp.P), dtype=DTYPE)
+        kernel = None
 
     out_r = np.zeros((B, mdp.n_states))
     n_iter = np.zeros(B, dtype=np.int64)

@@ -21,11 +21,13 @@ policy-evaluation recursions beside the max), so no occupancy is formed until th
 from __future__ import annotations
 
 import dataclasses
+import weakref
 
 import numpy as np
 
 from .. import solvers
 from ..mdp import TabularMDP
+from ._exact_kernel import dp_csr, dp_union4
 
 MAX_STEPS = 200
 REL_TOL = 1e-11
@@ -71,6 +73,8 @@ def _dp(mdp: TabularMDP, R: np.ndarray, rm: np.ndarray, lams: np.ndarray, *, kee
     """
     H = solvers._finite_horizon(mdp)
     S, A = mdp.n_states, mdp.n_actions
+    if mdp.is_sparse:  # the compiled fused DP on the CSR (bit-identical to the numpy path below)
+        return _dp_sparse(mdp, R, rm, lams, H, keep_actions)
     ops = solvers.transition_ops(mdp)
     lam = np.asarray(lams, dtype=np.float64)[:, None, None]  # (b, 1, 1)
     b = lam.shape[0]
@@ -93,6 +97,60 @@ def _dp(mdp: TabularMDP, R: np.ndarray, rm: np.ndarray, lams: np.ndarray, *, kee
     E = vR @ mdp.start
     O = vO @ mdp.start
     return O + lam[:, 0, 0] * E, E, O, acts
+
+
+_UNION: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def union_successors(P_csr, n_actions: int, k_max: int = 4) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """The state-union form of a CSR P (S*A, S): ``(succ (S, k_max) int64, pid (S, A) int64,
+    table (n, k_max))`` with ``succ[s]`` the sorted union over actions of the successors of s (padded
+    with the sink index S), ``table[pid[s, a], k] = P[s, a, succ[s, k]]`` (a table of the distinct
+    rows); None when some state has more than ``k_max`` successors."""
+    n_rows, S = P_csr.shape
+    A = int(n_actions)
+    counts = np.diff(P_csr.indptr)
+    state = np.repeat(np.arange(n_rows) // A, counts)  # the state of each stored entry
+    key = state.astype(np.int64) * S + P_csr.indices  # (state, successor) pairs, sorted by state
+    ukey, pos_in_u = np.unique(key, return_inverse=True)
+    u_state = ukey // S
+    first = np.searchsorted(u_state, np.arange(S))  # index of each state's first union entry
+    n_u = np.diff(np.append(first, ukey.size))
+    if n_u.max(initial=0) > k_max:
+        return None
+    slot_u = np.arange(ukey.size) - first[u_state]  # the slot of each union entry in its state's row
+    succ = np.full((S, k_max), S, dtype=np.int64)
+    succ[u_state, slot_u] = ukey % S
+    prob = np.zeros((n_rows, k_max))
+    prob[np.repeat(np.arange(n_rows), counts), slot_u[pos_in_u]] = P_csr.data
+    table, pid = np.unique(prob, axis=0, return_inverse=True)
+    return succ, pid.reshape(S, A).astype(np.int64), np.ascontiguousarray(table)
+
+
+def _union4(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """The (cached) :func:`union_successors` of a sparse MDP (None above 4 successors per state)."""
+    if mdp not in _UNION:
+        _UNION[mdp] = union_successors(mdp.P_csr, mdp.n_actions)
+    return _UNION[mdp]
+
+
+def _dp_sparse(mdp: TabularMDP, R: np.ndarray, rm: np.ndarray, lams: np.ndarray, H: int, keep_actions: bool):
+    """:func:`_dp` for a sparse MDP by :func:`._exact_kernel.dp_csr` (memory O(b S), actions O(b H S))."""
+    lam = np.ascontiguousarray(np.asarray(lams, dtype=np.float64).reshape(-1))
+    b, S = lam.shape[0], mdp.n_states
+    acts = np.empty((b, H, S) if keep_actions else (b, 0, S), dtype=np.int16)
+    Rc = np.ascontiguousarray(R, dtype=np.float64)
+    rmc = np.ascontiguousarray(rm, dtype=np.float64)
+    un = _union4(mdp)
+    with solvers._one_blas_thread():
+        if un is not None:  # at most 4 successors per state over all actions (grid worlds)
+            vR, vO = dp_union4(un[0], un[1], un[2], Rc, rmc, lam, float(mdp.gamma), int(H), acts)
+        else:
+            csr = mdp.P_csr  # (S*A, S), rows s*A + a, sorted column indices
+            vR, vO = dp_csr(csr.indptr, csr.indices, csr.data, Rc, rmc, lam, float(mdp.gamma), int(H), acts)
+        E = vR @ mdp.start
+        O = vO @ mdp.start
+    return O + lam * E, E, O, (acts if keep_actions else None)
 
 
 def _close(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -47,6 +47,8 @@ def _sum_over_actions(S: int, A: int) -> sp.csr_matrix:
 def _transition_T(mdp: TabularMDP) -> sp.csr_matrix:
     """P^T (S, S*A): ``(P^T x)[s2] = sum_{s,a} P[s, a, s2] x[s*A + a]`` (zeros dropped)."""
     S, A = mdp.n_states, mdp.n_actions
+    if mdp.is_sparse:
+        return sp.csr_matrix(mdp.P_csr.T)
     return sp.csr_matrix(mdp.P.reshape(S * A, S).T)
 
 
