@@ -4,11 +4,13 @@ tau-KL anti-reward, the 11 constraint points, through ``plan_grid(method="exact"
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "benchmarks"))  # the script imports its folder's _results, as when run
 _spec = importlib.util.spec_from_file_location("bench_exact_all", REPO / "benchmarks" / "bench_exact_all.py")
 bench = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(bench)  # type: ignore[union-attr]
