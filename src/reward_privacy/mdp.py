@@ -15,11 +15,13 @@ Conventions (the authors' code, ``original_code.md`` section 0):
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import io
 import os
 import zipfile
 from collections.abc import Sequence
+from glob import escape as glob_escape
 from pathlib import Path
 
 import numpy as np
@@ -420,6 +422,28 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     finally:
         if tmp.exists():
             tmp.unlink()
+    _remove_stale_temporaries(path)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, someone else's
+        return True
+    return True
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """Remove ``.NAME.tmpPID`` files of ``path`` left by killed writers (their PID is gone): after a
+    rerun of a killed job nothing of the killed write remains. A live writer's temporary is kept."""
+    prefix = f".{path.name}.tmp"
+    for old in path.parent.glob(f"{glob_escape(prefix)}*"):
+        pid = old.name[len(prefix):]
+        if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
+            with contextlib.suppress(FileNotFoundError):
+                old.unlink()
 
 
 def save_npz(path: str | os.PathLike, **arrays: object) -> None:

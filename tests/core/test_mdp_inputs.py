@@ -49,3 +49,24 @@ def test_file_with_fractional_or_vector_horizon_is_rejected(tmp_path):
     for bad in (np.float64(2.5), np.array([3, 4])):
         with pytest.raises(ValueError, match="horizon"):
             TabularMDP.from_arrays(d | {"horizon": bad})
+
+
+def test_atomic_write_removes_a_killed_writers_temporary_but_keeps_a_live_ones(tmp_path):
+    """A job killed mid-write leaves ``.NAME.tmpPID``; the rerun's write of the same file removes it."""
+    import os
+    import subprocess
+    import sys
+
+    from reward_privacy.mdp import atomic_write_bytes
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    dead_pid = int(dead.stdout)
+    target = tmp_path / "seed_0.json"
+    stale = tmp_path / f".seed_0.json.tmp{dead_pid}"
+    live = tmp_path / f".seed_0.json.tmp{os.getppid()}"  # the parent process is alive
+    other = tmp_path / f".seed_1.json.tmp{dead_pid}"  # another file's temporary: not ours to remove
+    for f in (stale, live, other):
+        f.write_bytes(b"half")
+    atomic_write_bytes(target, b"whole")
+    assert target.read_bytes() == b"whole"
+    assert not stale.exists() and live.exists() and other.exists()
