@@ -227,6 +227,18 @@ def episodes_to_trajectories(demos: Episodes) -> list:
 
 
 # ------------------------------------------------------------------ fit
+def _state_reward_net(net: Any) -> Any:
+    """The state-only base of a (shaped) reward net: what AIRL's ``reward_test`` unwraps to."""
+    from imitation.rewards import reward_nets
+
+    while isinstance(net, reward_nets.RewardNetWrapper):
+        net = net.base
+    if not isinstance(net, reward_nets.BasicRewardNet) or (net.use_action or net.use_next_state or net.use_done
+                                                           or not net.use_state):
+        raise TypeError(f"reward net: {type(net).__name__} is not a state-only BasicRewardNet")
+    return net
+
+
 def _reward_function(net: Any, state_dim: int) -> Callable[[np.ndarray], np.ndarray]:
     """``r_hat(x (..., D)) -> (...)``: the base (state-only) net, in eval mode, without gradients."""
     import torch
@@ -306,7 +318,7 @@ def fit(task: ContinuousTask, demos: Episodes, config: AIRLConfig | None = None,
             with _quiet_tqdm(tqdm):
                 trainer.train(config.total_timesteps)
         venv.close()
-        r_hat = _reward_function(trainer.reward_test, task.state_dim)
+        r_hat = _reward_function(_state_reward_net(trainer.reward_test), task.state_dim)
     last = stats[-config.n_disc_updates_per_round:] if stats else []
     diag: dict[str, Any] = {
         "rounds": config.n_rounds,
