@@ -63,6 +63,11 @@ class AIRLConfig:
     last round's); n_disc_updates_per_round: discriminator steps per round; disc_lr: its Adam rate.
     reward_hid_sizes, potential_hid_sizes: the reward and potential MLPs' hidden widths.
     ppo_*: PPO's batch size, epochs, learning rate, entropy coefficient, discount, clip range.
+
+    The default (about 50 CPU seconds for 10 demonstrations on point_rooms): with a weaker
+    discriminator (``disc_lr=3e-4``, 8 updates a round) the discriminator stays near chance (accuracy
+    0.45) and the recovered reward's maximum lands away from the demonstrated goal; with this one
+    (accuracy about 0.89) it lands on the goal.
     """
 
     total_timesteps: int = 200_000
@@ -70,8 +75,8 @@ class AIRLConfig:
     n_steps: int = 256
     demo_batch_size: int = 512
     gen_replay_buffer_capacity: int | None = None
-    n_disc_updates_per_round: int = 8
-    disc_lr: float = 3e-4
+    n_disc_updates_per_round: int = 16
+    disc_lr: float = 1e-3
     reward_hid_sizes: tuple[int, ...] = (64, 64)
     potential_hid_sizes: tuple[int, ...] = (64, 64)
     ppo_batch_size: int = 256
