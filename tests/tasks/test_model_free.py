@@ -210,3 +210,26 @@ def test_config_is_frozen_and_replace_keeps_tuples():
     assert cfg.anti_clip == (-2.0, 3.0)
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.mm_rounds = 3  # type: ignore[misc]
+
+
+def test_cli_task_reference_and_task_plan_write_their_files(tmp_path):
+    import json
+
+    from reward_privacy.cli import main
+
+    over = tmp_path / "cfg.json"
+    fields = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(TINY).items()}
+    over.write_text(json.dumps(fields))
+    rdir = tmp_path / "ref"
+    assert main(["task-reference", "--task", "point_zigzag", "--seed", "1", "--config", str(over),
+                 "--out", str(rdir)]) == 0
+    out = tmp_path / "run.json"
+    assert main(["task-plan", "--task", "point_zigzag", "--seed", "1", "--planner", "mm", "--fraction", "0.5",
+                 "--reference", str(rdir), "--config", str(over), "--out", str(out)]) == 0
+    got = json.loads(out.read_text())
+    assert got["planner"] == "mm" and len(got["lam_trace"]) == TINY.mm_rounds and got["steps"] == {"mm": 400}
+    assert got["meets"] == (got["shortfall"] == 0.0) and got["config"]["mm_round_steps"] == TINY.mm_round_steps
+    bad = tmp_path / "bad.json"
+    assert main(["task-plan", "--task", "point_zigzag", "--seed", "2", "--planner", "mm", "--fraction", "0.5",
+                 "--reference", str(rdir), "--config", str(over), "--out", str(bad)]) == 2
+    assert not bad.exists()

@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-COMMANDS = ("solve", "env", "plan", "observe", "score", "baseline")
+COMMANDS = ("solve", "env", "plan", "observe", "score", "baseline", "task")
 
 
 def build_parser() -> argparse.ArgumentParser:
