@@ -182,7 +182,8 @@ def test_reference_round_trips_through_save_and_load(ref, tmp_path):
     assert back.e_star == ref.e_star and back.task == ref.task
     obs = np.array([[0.2, 0.3]], np.float32)
     acts = np.array([[0.1, -0.4]], np.float32)
-    assert mf.sac_anti_reward(back.model).batch(obs, acts) == pytest.approx(mf.sac_anti_reward(ref.model).batch(obs, acts))
+    want = mf.sac_anti_reward(ref.model).batch(obs, acts)
+    assert mf.sac_anti_reward(back.model).batch(obs, acts) == pytest.approx(want)
 
 
 def test_tabular_grounding_runs_ppo_and_gives_an_exact_occupancy():

@@ -18,8 +18,10 @@ Continuous-state tasks (:mod:`reward_privacy.envs.tasks`):
   (``mm_select="last"``) or the latest round whose round estimate met E_min (``"last_feasible"``,
   the default; the last round where none did).
 - :func:`plan_task` with ``planner="meir"``: maximum-entropy RL meeting E_min. MEIR's Lagrangian
-  ``H(pi) + kappa (E[r] - E_min)`` is SAC with entropy coefficient ``meir_ent_coef`` on the reward
-  ``kappa r``; :func:`search_scale` finds the smallest ``kappa`` whose policy meets E_min by a
+  ``H(pi) + kappa (E[r] - E_min)`` has the maximiser of ``E[kappa r] + meir_ent_coef H``, run as SAC on
+  the unscaled reward ``r`` with the fixed entropy coefficient ``meir_ent_coef / kappa`` (the same
+  optimum; the critic's targets keep the reward's magnitude, where a reward scaled by 100 slowed SAC
+  down); :func:`search_scale` finds the smallest ``kappa`` whose policy meets E_min by a
   geometric bisection on ``[meir_scale_lo, meir_scale_hi]`` (one fresh SAC per trial, decided on the
   fixed evaluation episodes), assuming the return grows with ``kappa``.
 
@@ -107,7 +109,8 @@ class ModelFreeConfig:
         normalised constraint gap, the gap divided by ``|E* - E_hat|``).
     mm_select: ``"last_feasible"`` or ``"last"`` (see the module docstring).
     anti_clip: (low, high) range of ``r- = -log pi*(a|s)``.
-    meir_steps: SAC steps of each MEIR trial; meir_ent_coef: its fixed entropy coefficient;
+    meir_steps: SAC steps of each MEIR trial; meir_ent_coef: the entropy weight at scale 1 (a trial at
+        scale kappa runs SAC with ``ent_coef = meir_ent_coef / kappa`` on the true reward);
     meir_scale_lo, meir_scale_hi, meir_bisect: the reward-scale search (2 + meir_bisect trials at most).
     sac_*: SAC hyper-parameters shared by all SAC learners (net_arch: hidden sizes of actor and critics).
     n_eval_episodes, eval_seed: the fixed evaluation episodes of every returned policy (and of E*, E_hat).
@@ -632,8 +635,7 @@ def plan_task(task: ContinuousTask | str, planner: str, *, seed: int, fraction: 
             trials: dict[float, tuple[Any, ReturnEstimate]] = {}
 
             def meets(kappa: float) -> bool:
-                m = _sac(LagrangianReward(task.make_env(), _ZeroAntiReward(), LamHolder(kappa)), cfg, task.gamma,
-                         seed, float(cfg.meir_ent_coef))
+                m = _sac(task.make_env(), cfg, task.gamma, seed, float(cfg.meir_ent_coef) / kappa)
                 if cfg.meir_steps:
                     m.learn(cfg.meir_steps)
                 trials[kappa] = (m, _evaluate(task, m.actor, cfg))
