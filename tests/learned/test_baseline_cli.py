@@ -38,7 +38,8 @@ def test_baseline_dqfn_cli_bad_sigma(tmp_path, capsys) -> None:
 
 def test_dqfn_compare_tau_kl_at_e_dp() -> None:
     from reward_privacy import observers
-    from reward_privacy.baselines import dqfn, dqfn_compare
+    from reward_privacy import experiments as dqfn_compare
+    from reward_privacy.baselines import dqfn
 
     mdp = envs.make("frozen_lake", 0, size=5)
     res = dqfn.train(mdp, sigma=0.5, seed=0, total_timesteps=1500, learning_starts=300, target_update_interval=200)

@@ -1,8 +1,9 @@
-"""Table 1's comparison: the DQFN policy against MM at the same return, as seen by MCE-IRL.
+"""Experiments: compositions that join a planner and an observer (Table 1's DQFN comparison).
 
-Layer: this module is a top-level *composition* (workflow / CLI level), not part of the baselines
-layer proper: it imports ``planners`` and ``observers`` (which never import each other, nor this
-module), and nothing below the workflow imports it. ``baselines/dqfn.py`` does not import it.
+Layer: above ``planners``, ``observers`` and ``baselines`` (which never import each other, nor this
+module); only the CLI, the workflow and the tests import it.
+
+Table 1's comparison: the DQFN policy against MM at the same return, as seen by MCE-IRL.
 
 For a trained :class:`~reward_privacy.baselines.dqfn.DQFNResult` with return E_dp
 (``original_code.md`` section 7, "Occupancy and comparison"):
@@ -21,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import metrics, observers, planners, solvers
-from ..mdp import TabularMDP
-from .dqfn import DQFNResult
+from . import metrics, observers, planners, solvers
+from .baselines.dqfn import DQFNResult
+from .mdp import TabularMDP
 
 __all__ = ["ANTI_REWARDS", "compare"]
 
