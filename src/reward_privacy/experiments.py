@@ -63,7 +63,7 @@ def compare(
     out.update({f"dqfn_{k}": v for k, v in _observe(mdp, result.state_occupancy, observer, seed, e_star, e_hat).items()})
     for name, params in (ANTI_REWARDS if anti_rewards is None else anti_rewards).items():
         try:
-            from .. import anti_rewards as _anti
+            from . import anti_rewards as _anti
 
             anti = _anti.make(name, mdp, ref, rng=np.random.default_rng(seed), **params)
             planners.check_anti_reward(ref, anti, seed)
