@@ -234,3 +234,15 @@ def test_cli_task_reference_and_task_plan_write_their_files(tmp_path):
     assert main(["task-plan", "--task", "point_zigzag", "--seed", "2", "--planner", "mm", "--fraction", "0.5",
                  "--reference", str(rdir), "--config", str(over), "--out", str(bad)]) == 2
     assert not bad.exists()
+
+
+def test_mm_warm_start_begins_at_the_reference_policy(ref):
+    """With no training rounds' steps, a warm-started MM policy is pi* itself: the same actions on the
+    same evaluation episodes, so the same return estimate as E*; a cold start differs."""
+    cfg = TINY.replace(mm_round_steps=0, mm_rounds=1, mm_warm_start=True)
+    warm = mf.plan_task("point_rooms", "mm", seed=0, fraction=0.5, config=cfg, ref=ref)
+    assert warm.estimate == ref.e_star
+    cold = mf.plan_task("point_rooms", "mm", seed=0, fraction=0.5, config=cfg.replace(mm_warm_start=False), ref=ref)
+    assert cold.estimate != ref.e_star
+    with pytest.raises(ValueError, match="mm_warm_start"):
+        TINY.replace(mm_warm_start="yes")

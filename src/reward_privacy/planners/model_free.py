@@ -108,6 +108,8 @@ class ModelFreeConfig:
     lam_init: lambda of the first round; dual_step: eta of :func:`dual_update` (lambda units per unit of
         normalised constraint gap, the gap divided by ``|E* - E_hat|``).
     mm_select: ``"last_feasible"`` or ``"last"`` (see the module docstring).
+    mm_warm_start: start MM's SAC from the reference's actor and critics (a feasible start that visits
+        the reward, for the dual descent to lower lambda from; off: a fresh SAC).
     anti_clip: (low, high) range of ``r- = -log pi*(a|s)``.
     meir_steps: SAC steps of each MEIR trial; meir_ent_coef: the entropy weight at scale 1 (a trial at
         scale kappa runs SAC with ``ent_coef = meir_ent_coef / kappa`` on the true reward);
@@ -125,6 +127,7 @@ class ModelFreeConfig:
     lam_init: float = 10.0
     dual_step: float = 20.0
     mm_select: str = "last_feasible"
+    mm_warm_start: bool = False
     anti_clip: tuple[float, float] = (-5.0, ANTI_CEIL)
     meir_steps: int = 20_000
     meir_ent_coef: float = 1.0
@@ -169,6 +172,8 @@ class ModelFreeConfig:
         ok = len(clip) == 2 and all(isinstance(c, (int, float)) and math.isfinite(c) for c in clip)
         if not (ok and clip[0] < clip[1]):
             raise ValueError(f"anti_clip: {self.anti_clip!r} is not allowed; expected (low, high), finite, low < high")
+        if not isinstance(self.mm_warm_start, bool):
+            raise ValueError(f"mm_warm_start: {self.mm_warm_start!r} is not allowed; expected true or false")
         if self.mm_select not in MM_SELECT:
             raise ValueError(f"mm_select: {self.mm_select!r} is unknown; expected one of {MM_SELECT}")
         if not self.sac_net_arch or any(not isinstance(h, int) or h < 1 for h in self.sac_net_arch):
@@ -613,6 +618,8 @@ def plan_task(task: ContinuousTask | str, planner: str, *, seed: int, fraction: 
             holder = LamHolder(cfg.lam_init)
             model = _sac(LagrangianReward(task.make_env(), anti, holder), cfg, task.gamma, seed,
                          float(cfg.mm_ent_coef), holder)
+            if cfg.mm_warm_start:  # the same architecture (cfg.sac_net_arch): pi*'s actor and critics
+                model.policy.load_state_dict(ref.model.policy.state_dict())
 
             def evaluate() -> tuple[float, float]:
                 ep = rollouts(task, _SacPolicy(model.actor, cfg.round_eval_seed), cfg.round_eval_episodes,
