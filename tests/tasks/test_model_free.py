@@ -246,3 +246,50 @@ def test_mm_warm_start_begins_at_the_reference_policy(ref):
     assert cold.estimate != ref.e_star
     with pytest.raises(ValueError, match="mm_warm_start"):
         TINY.replace(mm_warm_start="yes")
+
+
+def test_normalised_lagrangian_reward_is_a_positive_rescaling_with_the_same_maximiser():
+    """(lam r + r-) / (1 + lam) orders every pair of (r, r-) outcomes as lam r + r- does, for each lambda,
+    and stays within the range of r and r- (its scale does not grow with lambda)."""
+    rng = np.random.default_rng(3)
+    r, rm = rng.uniform(0, 1, 200), rng.uniform(-5, 18.4, 200)
+    for lam in (0.0, 0.3, 10.0, 1e4):
+        raw, norm = mf.LamHolder(lam).combine(r, rm), mf.LamHolder(lam, normalise=True).combine(r, rm)
+        np.testing.assert_allclose(norm * (1.0 + lam), raw, rtol=1e-12, atol=1e-12)
+        assert np.array_equal(np.argsort(raw, kind="stable"), np.argsort(norm, kind="stable"))
+        assert norm.min() >= min(r.min(), rm.min()) - 1e-12 and norm.max() <= max(r.max(), rm.max()) + 1e-12
+    from gymnasium import spaces
+
+    holder = mf.LamHolder(4.0, normalise=True)
+    buf = mf._lagrangian_buffer_class()(10, spaces.Box(0, 1, (2,)), spaces.Box(-1, 1, (2,)), holder=holder)
+    for i in range(3):
+        buf.add(np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 2)), np.array([99.0]), np.array([False]),
+                [{"true_reward": float(i), "anti_reward": 5.0}])
+    np.testing.assert_allclose(buf._get_samples(np.arange(3)).rewards.numpy().ravel(),
+                               (4.0 * np.arange(3) + 5.0) / 5.0, rtol=1e-6)
+    with pytest.raises(ValueError, match="mm_normalise"):
+        TINY.replace(mm_normalise=1)
+
+
+@pytest.mark.parametrize("select, want", [("best_feasible", 1), ("last_feasible", 2), ("last", 3)])
+def test_round_selection_rules(select, want):
+    """Rounds (return, anti-return) with E_min = 20: rounds 1 and 2 are feasible, round 1 has the larger
+    anti-return; 'best_feasible' restores round 1, 'last_feasible' round 2, 'last' keeps round 3."""
+    rounds = iter([(10.0, 5.0), (25.0, 3.0), (30.0, 1.0), (15.0, 9.0)])
+    state = {"k": -1}
+
+    def learn(n):
+        state["k"] += 1
+
+    cfg = TINY.replace(mm_rounds=4, mm_select=select)
+    out = mf._primal_dual(learn, lambda: next(rounds), lambda: state["k"], lambda k: state.update(k=k),
+                          mf.LamHolder(1.0), 20.0, 10.0, cfg)
+    assert out["selected_round"] == want and state["k"] == want
+    assert out["lam"] == out["lam_trace"][want]
+
+
+def test_no_feasible_round_keeps_the_last():
+    rounds = iter([(1.0, 5.0), (2.0, 3.0)])
+    out = mf._primal_dual(lambda n: None, lambda: next(rounds), lambda: None, lambda s: None,
+                          mf.LamHolder(1.0), 20.0, 10.0, TINY.replace(mm_rounds=2, mm_select="best_feasible"))
+    assert out["selected_round"] == 1

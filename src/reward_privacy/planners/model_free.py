@@ -14,9 +14,14 @@ Continuous-state tasks (:mod:`reward_privacy.envs.tasks`):
   each round the policy is rolled out (``round_eval_episodes`` from ``round_eval_seed``) and lambda
   takes one projected dual-descent step (:func:`dual_update`). The replay buffer keeps ``r`` and
   ``r-`` apart and forms ``lam r + r-`` with the current lambda when it samples, so the transitions of
-  earlier rounds are never scored with a stale lambda. The returned policy is the last round's
-  (``mm_select="last"``) or the latest round whose round estimate met E_min (``"last_feasible"``,
-  the default; the last round where none did).
+  earlier rounds are never scored with a stale lambda. The returned policy is, among the rounds whose
+  round estimate met E_min, the one with the largest round anti-return (``mm_select="best_feasible"``,
+  the default: the constrained problem's best candidate), or the latest of them (``"last_feasible"``),
+  or the last round's (``"last"``); the last round's wherever none met E_min.
+  By default the learner starts from pi*'s actor and critics (``mm_warm_start``) and trains on the
+  normalised Lagrangian ``(lam r + r-) / (1 + lam)`` (``mm_normalise``): on ``point_rooms`` a cold
+  start, or the raw ``lam r + r-``, never reached the reward bumps within the budget
+  (``benchmarks/bench_mm_model_free.py``).
 - :func:`plan_task` with ``planner="meir"``: maximum-entropy RL meeting E_min. MEIR's Lagrangian
   ``H(pi) + kappa (E[r] - E_min)`` has the maximiser of ``E[kappa r] + meir_ent_coef H``, run as SAC on
   the unscaled reward ``r`` with the fixed entropy coefficient ``meir_ent_coef / kappa`` (the same
@@ -94,7 +99,7 @@ __all__ = [
 
 MODEL_FREE_PLANNERS = ("mm", "meir")
 ANTI_CEIL = -math.log(1e-8)  # 18.42...: -log of the tabular code's 1e-8 floor
-MM_SELECT = ("last", "last_feasible")
+MM_SELECT = ("last", "last_feasible", "best_feasible")
 
 
 # ------------------------------------------------------------------------------------------ config
@@ -107,9 +112,13 @@ class ModelFreeConfig:
     mm_ent_coef: MM's fixed SAC entropy coefficient (small: MM's objective has no entropy term).
     lam_init: lambda of the first round; dual_step: eta of :func:`dual_update` (lambda units per unit of
         normalised constraint gap, the gap divided by ``|E* - E_hat|``).
-    mm_select: ``"last_feasible"`` or ``"last"`` (see the module docstring).
+    mm_select: ``"best_feasible"``, ``"last_feasible"`` or ``"last"`` (see the module docstring).
     mm_warm_start: start MM's SAC from the reference's actor and critics (a feasible start that visits
         the reward, for the dual descent to lower lambda from; off: a fresh SAC).
+    mm_normalise: train on ``(lam r + r-) / (1 + lam)`` instead of ``lam r + r-`` (:class:`LamHolder`).
+    meir_warm_start: start each MEIR trial's SAC from the reference's actor and critics.
+    warm_learning_starts: ``learning_starts`` of a warm-started SAC (its critics are fitted already; the
+        cold default ``sac_learning_starts`` would fill the buffer with uniform actions first).
     anti_clip: (low, high) range of ``r- = -log pi*(a|s)``.
     meir_steps: SAC steps of each MEIR trial; meir_ent_coef: the entropy weight at scale 1 (a trial at
         scale kappa runs SAC with ``ent_coef = meir_ent_coef / kappa`` on the true reward);
@@ -121,13 +130,16 @@ class ModelFreeConfig:
     """
 
     reference_steps: int = 30_000
-    mm_rounds: int = 8
-    mm_round_steps: int = 10_000
+    mm_rounds: int = 5
+    mm_round_steps: int = 5_000
     mm_ent_coef: float = 0.05
-    lam_init: float = 10.0
+    lam_init: float = 30.0
     dual_step: float = 20.0
-    mm_select: str = "last_feasible"
-    mm_warm_start: bool = False
+    mm_select: str = "best_feasible"
+    mm_warm_start: bool = True
+    mm_normalise: bool = True
+    meir_warm_start: bool = False
+    warm_learning_starts: int = 0
     anti_clip: tuple[float, float] = (-5.0, ANTI_CEIL)
     meir_steps: int = 20_000
     meir_ent_coef: float = 1.0
@@ -152,6 +164,7 @@ class ModelFreeConfig:
 
     def __post_init__(self) -> None:
         for f in ("reference_steps", "mm_round_steps", "meir_steps", "sac_learning_starts", "meir_bisect",
+                  "warm_learning_starts",
                   "eval_seed", "round_eval_seed"):
             _check_int(f, getattr(self, f), 0)
         for f in ("mm_rounds", "sac_buffer_size", "sac_batch_size", "n_eval_episodes", "round_eval_episodes",
@@ -172,8 +185,9 @@ class ModelFreeConfig:
         ok = len(clip) == 2 and all(isinstance(c, (int, float)) and math.isfinite(c) for c in clip)
         if not (ok and clip[0] < clip[1]):
             raise ValueError(f"anti_clip: {self.anti_clip!r} is not allowed; expected (low, high), finite, low < high")
-        if not isinstance(self.mm_warm_start, bool):
-            raise ValueError(f"mm_warm_start: {self.mm_warm_start!r} is not allowed; expected true or false")
+        for f in ("mm_warm_start", "mm_normalise", "meir_warm_start"):
+            if not isinstance(getattr(self, f), bool):
+                raise ValueError(f"{f}: {getattr(self, f)!r} is not allowed; expected true or false")
         if self.mm_select not in MM_SELECT:
             raise ValueError(f"mm_select: {self.mm_select!r} is unknown; expected one of {MM_SELECT}")
         if not self.sac_net_arch or any(not isinstance(h, int) or h < 1 for h in self.sac_net_arch):
@@ -329,10 +343,20 @@ def search_scale(meets: Callable[[float], bool], lo: float, hi: float, n_bisect:
 
 # ------------------------------------------------------------------------------------------ reward plumbing
 class LamHolder:
-    """The mutable lambda the reward wrapper and the replay buffer read (it changes between rounds)."""
+    """The mutable lambda the reward wrapper and the replay buffer read (it changes between rounds).
 
-    def __init__(self, lam: float) -> None:
+    ``combine(r, r-)`` is the learner's reward: ``lam r + r-``, or ``(lam r + r-) / (1 + lam)`` when
+    ``normalise`` (the same maximiser for every lambda; the critics' targets keep one scale while
+    lambda moves, instead of growing with it).
+    """
+
+    def __init__(self, lam: float, normalise: bool = False) -> None:
         self.lam = float(lam)
+        self.normalise = bool(normalise)
+
+    def combine(self, r: Any, rm: Any) -> Any:
+        out = self.lam * r + rm
+        return out / (1.0 + self.lam) if self.normalise else out
 
 
 class AntiRewardFn:
@@ -388,7 +412,7 @@ def sac_anti_reward(model: Any, clip: tuple[float, float] = (-5.0, ANTI_CEIL)) -
 
 
 class LagrangianReward(gymnasium.Wrapper):
-    """Replaces the env's reward ``r`` (of the pre-step state) by ``holder.lam * r + anti(s, a)``.
+    """Replaces the env's reward ``r`` (of the pre-step state) by ``holder.combine(r, anti(s, a))``.
 
     ``s`` is the pre-step observation, ``a`` the action the env receives. ``info["true_reward"]`` and
     ``info["anti_reward"]`` carry the two parts (the Lagrangian replay buffer recombines them).
@@ -411,14 +435,14 @@ class LagrangianReward(gymnasium.Wrapper):
         obs, r, term, trunc, info = self.env.step(action)
         self._obs = obs
         info = dict(info, true_reward=float(r), anti_reward=float(rm))
-        return obs, self.holder.lam * float(r) + rm, term, trunc, info
+        return obs, float(self.holder.combine(float(r), rm)), term, trunc, info
 
 
 def _lagrangian_buffer_class():
     from stable_baselines3.common.buffers import ReplayBuffer
 
     class LagrangianReplayBuffer(ReplayBuffer):
-        """Stores ``r`` and ``r-`` apart; a sample's reward is ``holder.lam * r + r-`` at sampling time."""
+        """Stores ``r`` and ``r-`` apart; a sample's reward is ``holder.combine(r, r-)`` at sampling time."""
 
         def __init__(self, *args: Any, holder: LamHolder, **kwargs: Any) -> None:
             super().__init__(*args, **kwargs)
@@ -435,7 +459,7 @@ def _lagrangian_buffer_class():
 
         def _get_samples(self, batch_inds, env=None):  # type: ignore[override]
             s = super()._get_samples(batch_inds, env)
-            r = self.holder.lam * self.true_rewards[batch_inds] + self.anti_rewards[batch_inds]
+            r = self.holder.combine(self.true_rewards[batch_inds], self.anti_rewards[batch_inds])
             return s._replace(rewards=self.to_torch(r.astype(np.float32).reshape(-1, 1)))
 
     return LagrangianReplayBuffer
@@ -459,16 +483,21 @@ def _isolated_rng() -> Iterator[None]:
 
 # ------------------------------------------------------------------------------------------ SAC helpers
 def _sac(env: gymnasium.Env, cfg: ModelFreeConfig, gamma: float, seed: int, ent_coef: Any,
-         holder: LamHolder | None = None):
+         holder: LamHolder | None = None, warm_from: Any = None):
+    """An SB3 SAC; ``warm_from`` (an SB3 SAC of the same architecture) gives its actor and critics."""
     from stable_baselines3 import SAC
 
     kw: dict[str, Any] = {}
     if holder is not None:
         kw = {"replay_buffer_class": _lagrangian_buffer_class(), "replay_buffer_kwargs": {"holder": holder}}
-    return SAC("MlpPolicy", env, learning_rate=cfg.sac_learning_rate, buffer_size=cfg.sac_buffer_size,
-               learning_starts=cfg.sac_learning_starts, batch_size=cfg.sac_batch_size, tau=cfg.sac_tau,
-               gamma=float(gamma), ent_coef=ent_coef, policy_kwargs={"net_arch": list(cfg.sac_net_arch)},
-               seed=int(seed), verbose=0, device="cpu", tensorboard_log=None, **kw)
+    starts = cfg.sac_learning_starts if warm_from is None else cfg.warm_learning_starts
+    model = SAC("MlpPolicy", env, learning_rate=cfg.sac_learning_rate, buffer_size=cfg.sac_buffer_size,
+                learning_starts=starts, batch_size=cfg.sac_batch_size, tau=cfg.sac_tau,
+                gamma=float(gamma), ent_coef=ent_coef, policy_kwargs={"net_arch": list(cfg.sac_net_arch)},
+                seed=int(seed), verbose=0, device="cpu", tensorboard_log=None, **kw)
+    if warm_from is not None:  # pi*'s actor, critics and target critics (not its entropy coefficient)
+        model.policy.load_state_dict(warm_from.policy.state_dict())
+    return model
 
 
 class _SacPolicy:
@@ -565,7 +594,9 @@ def _primal_dual(learn: Callable[[int], None], evaluate: Callable[[], tuple[floa
         e_r, e_m = evaluate()
         rets.append(e_r)
         antis.append(e_m)
-        if cfg.mm_select == "last_feasible" and e_r >= e_min:
+        feasible = e_r >= e_min
+        if feasible and (cfg.mm_select == "last_feasible"
+                         or (cfg.mm_select == "best_feasible" and (chosen is None or e_m > antis[chosen]))):
             chosen, chosen_state = k, snapshot()
         holder.lam = dual_update(holder.lam, e_r, e_min, cfg.dual_step, scale)
     if chosen is None or chosen == cfg.mm_rounds - 1:
@@ -615,11 +646,9 @@ def plan_task(task: ContinuousTask | str, planner: str, *, seed: int, fraction: 
     with _isolated_rng():
         if planner == "mm":
             anti = sac_anti_reward(ref.model, cfg.anti_clip)
-            holder = LamHolder(cfg.lam_init)
+            holder = LamHolder(cfg.lam_init, cfg.mm_normalise)
             model = _sac(LagrangianReward(task.make_env(), anti, holder), cfg, task.gamma, seed,
-                         float(cfg.mm_ent_coef), holder)
-            if cfg.mm_warm_start:  # the same architecture (cfg.sac_net_arch): pi*'s actor and critics
-                model.policy.load_state_dict(ref.model.policy.state_dict())
+                         float(cfg.mm_ent_coef), holder, ref.model if cfg.mm_warm_start else None)
 
             def evaluate() -> tuple[float, float]:
                 ep = rollouts(task, _SacPolicy(model.actor, cfg.round_eval_seed), cfg.round_eval_episodes,
@@ -642,7 +671,8 @@ def plan_task(task: ContinuousTask | str, planner: str, *, seed: int, fraction: 
             trials: dict[float, tuple[Any, ReturnEstimate]] = {}
 
             def meets(kappa: float) -> bool:
-                m = _sac(task.make_env(), cfg, task.gamma, seed, float(cfg.meir_ent_coef) / kappa)
+                m = _sac(task.make_env(), cfg, task.gamma, seed, float(cfg.meir_ent_coef) / kappa,
+                         warm_from=ref.model if cfg.meir_warm_start else None)
                 if cfg.meir_steps:
                     m.learn(cfg.meir_steps)
                 trials[kappa] = (m, _evaluate(task, m.actor, cfg))
@@ -709,7 +739,7 @@ def plan_tabular(mdp: TabularMDP, *, seed: int, fraction: float | None = None, e
         e = float(constraint_grid(ref, [float(fraction)])[0])
     table = _anti.tau_kl(mdp, ref).reward
     scale = max(abs(float(ref.e_star) - float(ref.e_hat)), 1e-12)
-    holder = LamHolder(cfg.lam_init)
+    holder = LamHolder(cfg.lam_init, cfg.mm_normalise)
     R = mdp.reward_sa
 
     def exact(model: Any) -> tuple[np.ndarray, float, float]:
