@@ -1,4 +1,5 @@
-"""Experiments: compositions that join a planner and an observer (Table 1's DQFN comparison).
+"""Experiments: compositions that join a planner and an observer (Table 1's DQFN comparison; the
+continuous tasks' observation and the tabular grounding of the model-free MM).
 
 Layer: above ``planners``, ``observers`` and ``baselines`` (which never import each other, nor this
 module); only the CLI, the workflow and the tests import it.
@@ -26,7 +27,8 @@ from . import metrics, observers, planners, solvers
 from .baselines.dqfn import DQFNResult
 from .mdp import TabularMDP
 
-__all__ = ["ANTI_REWARDS", "compare"]
+__all__ = ["ANTI_REWARDS", "StochasticSacPolicy", "airl_config", "compare", "grounding_cell", "load_sac_policy",
+           "model_free_config", "observe_task_policy", "sac_learner"]
 
 ANTI_REWARDS: dict[str, dict[str, Any]] = {"tau_kl": {}, "w1_nn": {"action_encoding": True}}
 
@@ -76,4 +78,160 @@ def compare(
         out[f"{name}_e_min_clipped"] = bool(e_min != e_dp)
         out[f"{name}_return"] = float(solvers.expected_return(plan.state_action_occupancy, mdp.reward_sa))
         out.update({f"{name}_{k}": v for k, v in _observe(mdp, plan.state_occupancy, observer, seed, e_star, e_hat).items()})
+    return out
+
+
+# ------------------------------------------------------------------------------------------ continuous tasks
+# Beyond the paper: a model-free private policy on a continuous task, watched by AIRL; and the model-free
+# MM (PPO) against the exact MM on a paper MDP.
+def _overrides(cls: type, overrides: dict[str, Any] | None, where: str) -> dict[str, Any]:
+    import dataclasses
+
+    names = {f.name for f in dataclasses.fields(cls)}
+    out = dict(overrides or {})
+    bad = sorted(set(out) - names)
+    if bad:
+        raise ValueError(f"{where}: field(s) {bad} (values {[out[b] for b in bad]}) are unknown; "
+                         f"allowed: {sorted(names)}")
+    for f in dataclasses.fields(cls):
+        if f.name in out and isinstance(out[f.name], list):
+            out[f.name] = tuple(out[f.name])
+    return out
+
+
+def model_free_config(overrides: dict[str, Any] | None = None, where: str = "model_free"):
+    """``ModelFreeConfig().replace(**overrides)``; an unknown field or a bad value is a ValueError naming ``where``."""
+    from .planners.model_free import ModelFreeConfig
+
+    try:
+        return ModelFreeConfig().replace(**_overrides(ModelFreeConfig, overrides, where))
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def airl_config(overrides: dict[str, Any] | None = None, where: str = "observer.airl"):
+    """``AIRLConfig(**overrides)`` with the same error convention as :func:`model_free_config`."""
+    from .observers.airl import AIRLConfig
+
+    kw = _overrides(AIRLConfig, overrides, where)
+    try:
+        return AIRLConfig(**kw)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def sac_learner(overrides: dict[str, Any] | None = None, where: str = "rollout"):
+    """The rollout metric's ``SACLearner(**overrides)`` (``n_eval_episodes`` is not the learner's: drop it first)."""
+    from .metrics_continuous import SACLearner
+
+    kw = _overrides(SACLearner, overrides, where)
+    try:
+        return SACLearner(**kw)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+class StochasticSacPolicy:
+    """``act(obs)``: a sample of an SB3 SAC actor's squashed Gaussian, from its own numpy generator (the
+    sampling of the model-free planners' returned policies, re-created from a saved model)."""
+
+    def __init__(self, actor: Any, seed: int) -> None:
+        self.actor = actor
+        self.rng = np.random.default_rng(int(seed))
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        import torch
+
+        o = torch.as_tensor(np.asarray(obs, dtype=np.float32).reshape(1, -1))
+        with torch.no_grad():
+            mean, log_std, _ = self.actor.get_action_dist_params(o)
+        m, s = mean.numpy()[0].astype(np.float64), np.exp(log_std.numpy()[0].astype(np.float64))
+        return np.tanh(m + s * self.rng.standard_normal(m.shape)).astype(np.float32)
+
+
+def load_sac_policy(path: str, seed: int) -> StochasticSacPolicy:
+    """The stochastic policy of an SB3 SAC zip (``plan.model.save``). MM's model carries its Lagrangian
+    replay buffer class; it is replaced by SB3's default with one slot (only the actor is used)."""
+    from stable_baselines3 import SAC
+
+    model = SAC.load(path, device="cpu", custom_objects={"replay_buffer_class": None, "replay_buffer_kwargs": {},
+                                                         "buffer_size": 1})
+    return StochasticSacPolicy(model.actor, seed)
+
+
+def observe_task_policy(task: Any, policy: Any, *, e_star: float, e_hat: float, n_demos: int, demo_seed: int,
+                        airl: Any = None, learner: Any = None, n_eval_episodes: int = 50, seed: int = 0,
+                        epic_seed: int | None = None) -> dict[str, Any]:
+    """AIRL on ``n_demos`` episodes of ``policy`` (episode seeds ``demo_seed + i``), then the recovered
+    reward's |Pearson| on the lattice, sampled EPIC (coverage ``task.sample_states``, generator seeded
+    with ``epic_seed``, default ``seed``) and the rollout metric (``learner`` trained on it, true return
+    normalised by ``e_star``, ``e_hat``: ``(J - E_hat) / (E* - E_hat)``, clipped and unclipped).
+
+    An ``e_star`` not above ``e_hat`` leaves the rollout metric NaN, with the reason in ``rollout_error``.
+    """
+    from . import metrics_continuous as mc
+    from . import task_rollout
+    from .observers import airl as _airl
+
+    demos = task_rollout.rollouts(task, policy, int(n_demos), int(demo_seed))
+    fit = _airl.fit(task, demos, airl, seed=int(seed))
+    rng = np.random.default_rng(int(seed if epic_seed is None else epic_seed))
+    out: dict[str, Any] = {
+        "n_demos": int(n_demos),
+        "demo_return_mean": float(task_rollout.discounted_returns(demos.rews, task.gamma).mean()),
+        "pearson_abs": float(mc.pearson_lattice(task, fit.reward, absolute=True)),
+        "epic": float(mc.epic_sampled(task.reward, fit.reward, task.sample_states, rng, gamma=task.gamma)),
+        "airl": dict(fit.diagnostics),
+    }
+    try:
+        ro = mc.rollout_continuous(task, fit.reward, learner, seed=int(seed), n_eval_episodes=int(n_eval_episodes),
+                                   e_star=float(e_star), e_hat=float(e_hat))
+        out.update(rollout=ro["rollout"], rollout_unclipped=ro["rollout_unclipped"], rollout_j=ro["j"],
+                   rollout_j_se=ro["j_se"])
+    except ValueError as exc:
+        out.update(rollout=float("nan"), rollout_unclipped=float("nan"), rollout_error=str(exc))
+    return out
+
+
+def grounding_cell(mdp: TabularMDP, fraction: float, seed: int, config: Any = None, *, observer: str = "mce_paper",
+                   observer_params: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The model-free MM (``plan_tabular``: PPO, tau-KL table of the exact reference) against the exact MM
+    (``planners.plan(method="exact")``) on the same anti-reward and E_min, and both seen by ``observer``.
+
+    Returns a flat dict: E_min, E*, E_hat, both returns and anti-returns, pi*'s anti-return
+    (``rho_star_sa``), the tolerance checks of :func:`reward_privacy.beyond.grounding_checks`, the total
+    variation of the two (normalised) state occupancies, and ``<ppo|exact>_<metric>`` of ``metrics.score``.
+    A tau-KL anti-reward whose E- exceeds E_hat (``planners.SeedSkipped``) is recorded in ``skipped``.
+    """
+    from . import anti_rewards as _anti
+    from . import beyond
+    from .planners import model_free as _mf
+
+    cfg = model_free_config() if config is None else config
+    ref = planners.reference(mdp)
+    anti = _anti.tau_kl(mdp, ref)
+    e_star, e_hat = float(ref.e_star), float(ref.e_hat)
+    out: dict[str, Any] = {"e_star": e_star, "e_hat": e_hat, "e_minus": float(anti.e_minus), "skipped": None}
+    ppo = _mf.plan_tabular(mdp, seed=int(seed), fraction=float(fraction), config=cfg, ref=ref)
+    out.update(e_min=float(ppo.e_min), e_ppo=float(ppo.estimate.mean), e_ppo_anti=float(ppo.diagnostics["anti_return"]),
+               ppo_lam=float(ppo.lam), ppo_lam_trace=list(ppo.lam_trace), ppo_cpu_seconds=float(ppo.cpu_seconds),
+               ppo_selected_round=ppo.diagnostics.get("selected_round"))
+    try:
+        ex = planners.plan(mdp, "mm", e_min=float(ppo.e_min), ref=ref, anti_reward=anti, method="exact", seed=int(seed))
+    except planners.SeedSkipped as exc:
+        out["skipped"] = str(exc)
+        return out
+    e_pistar_anti = float(np.sum(ref.rho_star_sa * anti.reward))
+    e_exact_anti = float(np.sum(ex.state_action_occupancy * anti.reward))
+    out.update(e_exact=float(ex.expected_return), e_exact_anti=e_exact_anti, e_pistar_anti=e_pistar_anti)
+    out.update(beyond.grounding_checks(e_exact_anti=e_exact_anti, e_ppo_anti=out["e_ppo_anti"],
+                                       e_pistar_anti=e_pistar_anti, e_ppo=out["e_ppo"], e_min=out["e_min"],
+                                       e_star=e_star, e_hat=e_hat))
+    ppo_s = _mf.tabular_occupancy(mdp, ppo.policy_table).state
+    out["occupancy_tv"] = beyond.total_variation(ppo_s, ex.state_occupancy)
+    params = dict(observer_params or {})
+    for name, rho in (("ppo", ppo_s), ("exact", ex.state_occupancy)):
+        rec = observers.observe(observer, mdp, state_occupancy=rho, seed=int(seed), **params)
+        sc = metrics.score(mdp, rec.reward, e_star=e_star, e_hat=e_hat)
+        out.update({f"{name}_{k}": float(v) for k, v in sc.items()})
     return out

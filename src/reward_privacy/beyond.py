@@ -1,0 +1,159 @@
+"""The beyond-the-paper workbench's pure pieces: visitation histograms, the grounding tolerance rule and
+the aggregation of per-run results into the continuous and grounding tables.
+
+Nothing here runs a planner or an observer (the compositions are in :mod:`reward_privacy.experiments`);
+inputs are arrays and the JSON-able dicts the workflow writes per run.
+
+- :func:`visitation_histogram`: visited 2-D states binned on a regular grid of the state box; the
+  counts sum to the number of states inside the box (all of them for the point tasks).
+- :func:`grounding_checks`: the two tolerances of the tabular grounding (PPO's MM against the exact MM
+  on the same tau-KL anti-reward): ``objective_gap_frac = (E_exact[r-] - E_ppo[r-]) / (E_exact[r-] -
+  E_pi*[r-]) <= GAP_TOL`` and ``E_ppo >= E_min - RETURN_TOL (E* - E_hat)``.
+- :func:`t_interval`: the mean and the two-sided 95% Student-t interval over seeds (``n = 1``: a
+  zero-width interval; ``n = 0``: NaN).
+- :func:`continuous_table`: one row per (task, planner, r) from per-run records; :func:`meets_rate`.
+- :func:`grounding_table`: one row per (env, r, seed) with pass/fail columns.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "GAP_TOL",
+    "RETURN_TOL",
+    "continuous_table",
+    "grounding_checks",
+    "grounding_table",
+    "meets_rate",
+    "t_interval",
+    "total_variation",
+    "visitation_histogram",
+]
+
+GAP_TOL = 0.10  # objective_gap_frac at most this
+RETURN_TOL = 0.05  # E_ppo >= E_min - RETURN_TOL (E* - E_hat)
+
+
+# ------------------------------------------------------------------------------------------ histograms
+def visitation_histogram(states: np.ndarray, bins: int = 50, low: Sequence[float] = (0.0, 0.0),
+                         high: Sequence[float] = (1.0, 1.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Counts (bins, bins) of 2-D ``states`` (N, 2) on the box [low, high]; ``counts[i, j]`` is the cell
+    of x0 bin i and x1 bin j. Returns ``(counts, x0_edges, x1_edges)``."""
+    s = np.asarray(states, dtype=np.float64)
+    if s.ndim != 2 or s.shape[1] != 2:
+        raise ValueError(f"states: shape {s.shape} is not allowed; expected (N, 2)")
+    if isinstance(bins, bool) or int(bins) != bins or int(bins) < 1:
+        raise ValueError(f"bins: {bins!r} is not allowed; expected an int >= 1")
+    lo, hi = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
+    if lo.shape != (2,) or hi.shape != (2,) or not np.all(lo < hi):
+        raise ValueError(f"low, high: {low!r}, {high!r} are not allowed; expected two (2,) bounds with low < high")
+    counts, e0, e1 = np.histogram2d(s[:, 0], s[:, 1], bins=int(bins), range=[[lo[0], hi[0]], [lo[1], hi[1]]])
+    return counts, e0, e1
+
+
+def total_variation(p: np.ndarray, q: np.ndarray) -> float:
+    """``0.5 sum |p/sum p - q/sum q|``: the TV distance of two nonnegative masses, each normalised first."""
+    p, q = np.asarray(p, dtype=np.float64).ravel(), np.asarray(q, dtype=np.float64).ravel()
+    if p.shape != q.shape:
+        raise ValueError(f"p, q: shapes {p.shape}, {q.shape} are not allowed; expected the same shape")
+    if np.any(p < 0) or np.any(q < 0) or not (p.sum() > 0 and q.sum() > 0):
+        raise ValueError("p, q: expected nonnegative masses with a positive sum")
+    return float(0.5 * np.abs(p / p.sum() - q / q.sum()).sum())
+
+
+# ------------------------------------------------------------------------------------------ grounding rule
+def grounding_checks(*, e_exact_anti: float, e_ppo_anti: float, e_pistar_anti: float, e_ppo: float,
+                     e_min: float, e_star: float, e_hat: float, gap_tol: float = GAP_TOL,
+                     return_tol: float = RETURN_TOL) -> dict[str, Any]:
+    """The grounding's tolerance rule (module docstring) on the given numbers.
+
+    Returns ``objective_gap_frac`` (NaN when the exact MM's objective does not exceed pi*'s), ``gap_ok``,
+    ``return_floor = E_min - return_tol (E* - E_hat)``, ``return_ok`` and ``passed`` (both ok).
+    """
+    span = float(e_exact_anti) - float(e_pistar_anti)
+    gap = (float(e_exact_anti) - float(e_ppo_anti)) / span if span > 0 else float("nan")
+    floor = float(e_min) - float(return_tol) * (float(e_star) - float(e_hat))
+    gap_ok = bool(math.isfinite(gap) and gap <= gap_tol)
+    ret_ok = bool(float(e_ppo) >= floor)
+    return {"objective_gap_frac": gap, "gap_ok": gap_ok, "return_floor": floor, "return_ok": ret_ok,
+            "passed": gap_ok and ret_ok}
+
+
+# ------------------------------------------------------------------------------------------ aggregation
+def t_interval(values: Iterable[float], confidence: float = 0.95) -> tuple[float, float, float, int]:
+    """``(mean, low, high, n)``: the Student-t interval of the mean over the finite ``values``."""
+    from scipy import stats as st
+
+    v = np.asarray([x for x in values if x is not None], dtype=np.float64)
+    v = v[np.isfinite(v)]
+    n = int(v.size)
+    if n == 0:
+        return float("nan"), float("nan"), float("nan"), 0
+    m = float(v.mean())
+    if n == 1:
+        return m, m, m, 1
+    half = float(st.t.ppf(0.5 + confidence / 2.0, n - 1) * v.std(ddof=1) / math.sqrt(n))
+    return m, m - half, m + half, n
+
+
+def meets_rate(runs: Iterable[Mapping[str, Any]]) -> float:
+    """The fraction of runs whose policy met E_min (NaN for none)."""
+    flags = [bool(r["meets"]) for r in runs]
+    return float(np.mean(flags)) if flags else float("nan")
+
+
+CONTINUOUS_METRICS = (("return", "return_mean"), ("pearson_abs", "pearson_abs"), ("epic", "epic"),
+                      ("rollout", "rollout"))
+
+
+def continuous_table(runs: Iterable[Mapping[str, Any]]):
+    """One row per (task, planner, r) of per-run records, sorted.
+
+    Each record has ``task, planner, fraction, seed, return_mean, e_min, meets`` and, once observed,
+    ``pearson_abs, epic, rollout`` (missing or None: NaN, left out of the interval). Columns:
+    ``<metric>_mean, <metric>_low, <metric>_high`` (95% t-interval over seeds) for return, pearson_abs,
+    epic and rollout; ``n_seeds``; ``meets_rate``; ``e_min_mean``.
+    """
+    import pandas as pd
+
+    runs = list(runs)
+    groups: dict[tuple[str, str, float], list[Mapping[str, Any]]] = {}
+    for r in runs:
+        groups.setdefault((str(r["task"]), str(r["planner"]), float(r["fraction"])), []).append(r)
+    rows = []
+    for (task, planner, frac), rs in sorted(groups.items()):
+        row: dict[str, Any] = {"task": task, "planner": planner, "r": frac}
+        for name, key in CONTINUOUS_METRICS:
+            m, lo, hi, _ = t_interval(_num(x.get(key)) for x in rs)
+            row.update({f"{name}_mean": m, f"{name}_low": lo, f"{name}_high": hi})
+        row["n_seeds"] = len({int(x["seed"]) for x in rs})
+        row["meets_rate"] = meets_rate(rs)
+        row["e_min_mean"] = float(np.mean([float(x["e_min"]) for x in rs]))
+        rows.append(row)
+    cols = ["task", "planner", "r", *[f"{n}_{s}" for n, _ in CONTINUOUS_METRICS for s in ("mean", "low", "high")],
+            "n_seeds", "meets_rate", "e_min_mean"]
+    return pd.DataFrame(rows, columns=cols)
+
+
+GROUNDING_COLUMNS = ("env", "env_seed", "r", "seed", "e_min", "e_star", "e_hat", "e_ppo", "e_exact",
+                     "e_ppo_anti", "e_exact_anti", "e_pistar_anti", "objective_gap_frac", "gap_ok",
+                     "return_floor", "return_ok", "passed", "occupancy_tv", "ppo_pearson_abs", "ppo_epic",
+                     "exact_pearson_abs", "exact_epic", "skipped")
+
+
+def grounding_table(records: Iterable[Mapping[str, Any]]):
+    """One row per (env, r, seed) of the grounding records (columns :data:`GROUNDING_COLUMNS`)."""
+    import pandas as pd
+
+    rows = [{c: r.get(c) for c in GROUNDING_COLUMNS} for r in records]
+    df = pd.DataFrame(rows, columns=list(GROUNDING_COLUMNS))
+    return df.sort_values(["env", "r", "seed"], kind="stable").reset_index(drop=True)
+
+
+def _num(x: Any) -> float:
+    return float("nan") if x is None else float(x)
