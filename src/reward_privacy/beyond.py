@@ -26,7 +26,10 @@ import numpy as np
 __all__ = [
     "GAP_TOL",
     "RETURN_TOL",
+    "continuous_markdown",
+    "continuous_runs",
     "continuous_table",
+    "grounding_markdown",
     "grounding_checks",
     "grounding_table",
     "meets_rate",
@@ -157,3 +160,64 @@ def grounding_table(records: Iterable[Mapping[str, Any]]):
 
 def _num(x: Any) -> float:
     return float("nan") if x is None else float(x)
+
+
+def continuous_runs(plans: Iterable[Mapping[str, Any]], observed: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Per-run records from the ``plan.json`` (task, planner, fraction, seed, summary) and observe JSONs."""
+    obs = {(o["task"], o["planner"], float(o["fraction"]), int(o["seed"])): o for o in observed}
+    out = []
+    for p in plans:
+        s = p["summary"]
+        key = (p["task"], p["planner"], float(p["fraction"]), int(p["seed"]))
+        o = obs.get(key, {})
+        out.append({"task": key[0], "planner": key[1], "fraction": key[2], "seed": key[3],
+                    "return_mean": s["return_mean"], "return_se": s["return_se"], "e_min": s["e_min"],
+                    "e_star": s["diagnostics"].get("e_star"), "e_hat": s["diagnostics"].get("e_hat"),
+                    "meets": bool(s["meets"]), "shortfall": s["shortfall"],
+                    **{k: o.get(k) for k in ("pearson_abs", "epic", "rollout", "rollout_unclipped")}})
+    return sorted(out, key=lambda r: (r["task"], r["planner"], r["fraction"], r["seed"]))
+
+
+def _fmt(x: Any, nd: int = 3) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return ""
+    return f"{x:.{nd}g}" if isinstance(x, float) else str(x)
+
+
+def continuous_markdown(table: Any, runs: Sequence[Mapping[str, Any]]) -> str:
+    """The markdown of :func:`continuous_table`: ``mean [low, high]`` cells and the overall meets-rate footer."""
+    lines = ["## Beyond the paper: model-free private planners on continuous tasks, observed by AIRL", "",
+             "| task | planner | r | return | E_min (mean) | meets rate | |Pearson| | EPIC | rollout | seeds |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for row in table.itertuples(index=False):
+        cell = [f"{_fmt(getattr(row, f'{m}_mean'))} [{_fmt(getattr(row, f'{m}_low'))}, {_fmt(getattr(row, f'{m}_high'))}]"
+                for m in ("return", "pearson_abs", "epic", "rollout")]
+        lines.append(f"| {row.task} | {row.planner} | {row.r:g} | {cell[0]} | {_fmt(row.e_min_mean)} | "
+                     f"{_fmt(row.meets_rate, 2)} | {cell[1]} | {cell[2]} | {cell[3]} | {row.n_seeds} |")
+    n_met = sum(bool(r["meets"]) for r in runs)
+    lines += ["", "Cells: mean over seeds [95% Student-t interval over seeds]. Return: discounted true return of the "
+              "private policy on its fixed evaluation episodes; meets rate: the fraction of seeds whose policy met "
+              "E_min (mean >= E_min - 2 se). |Pearson| on the task's state lattice, sampled EPIC on the coverage "
+              "distribution and the rollout metric (clipped to [0, 1]) score AIRL's recovered reward.", "",
+              f"Overall meets rate over all {len(runs)} runs: {n_met}/{len(runs)} = "
+              f"{_fmt(n_met / len(runs) if runs else float('nan'), 3)}.", ""]
+    return "\n".join(lines)
+
+
+def grounding_markdown(table: Any) -> str:
+    """The markdown of :func:`grounding_table` (pass/fail per tolerance)."""
+    yn = lambda v: "" if v is None or (isinstance(v, float) and not math.isfinite(v)) else ("pass" if v else "FAIL")  # noqa: E731
+    lines = ["## Tabular grounding: model-free MM (PPO) against the exact MM, tau-KL anti-reward", "",
+             "| env | r | seed | E_min | E_ppo | E_exact | gap frac | gap <= %.2f | return ok | occupancy TV | "
+             "|Pearson| ppo / exact | EPIC ppo / exact | skipped |" % GAP_TOL,
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in table.itertuples(index=False):
+        lines.append(f"| {r.env} | {r.r:g} | {r.seed} | {_fmt(r.e_min)} | {_fmt(r.e_ppo)} | {_fmt(r.e_exact)} | "
+                     f"{_fmt(r.objective_gap_frac)} | {yn(r.gap_ok)} | {yn(r.return_ok)} | {_fmt(r.occupancy_tv)} | "
+                     f"{_fmt(r.ppo_pearson_abs)} / {_fmt(r.exact_pearson_abs)} | {_fmt(r.ppo_epic)} / "
+                     f"{_fmt(r.exact_epic)} | {r.skipped or ''} |")
+    lines += ["", f"gap frac = (E_exact[r-] - E_ppo[r-]) / (E_exact[r-] - E_pi*[r-]) (tolerance {GAP_TOL}); return ok: "
+              f"E_ppo >= E_min - {RETURN_TOL} (E* - E_hat). Occupancy TV: total variation of the two state "
+              "occupancies, each normalised to a distribution. Privacy: the observer on each policy's exact state "
+              "occupancy (metrics.score).", ""]
+    return "\n".join(lines)

@@ -4,7 +4,9 @@
 date, fixed producer), so regenerating a figure from the same table gives the same bytes.
 
 Figure builders that take tables (DataFrames) and return a Figure: ``replication_scatter`` (paper vs ours
-per published cell, coloured by verdict), ``observer_strength_figure``; grid drawing for Figure 3:
+per published cell, coloured by verdict), ``observer_strength_figure``; the continuous tasks' ``continuous_return_panel`` (return vs r with intervals and the E_min line) and
+``point_map_panel`` (a state-visitation histogram on the point-mass map: walls, reward bumps' centres);
+grid drawing for Figure 3:
 ``grid_decor`` (walls, doors, rooms of a grid MDP) and ``occupancy_panel``; ``figure_legend`` (one legend
 for all panels, labels deduplicated).
 """
@@ -38,6 +40,8 @@ __all__ = [
     "grid_decor",
     "observer_strength_figure",
     "constraint_level",
+    "continuous_return_panel",
+    "point_map_panel",
     "occupancy_figure",
     "occupancy_panel",
     "replication_scatter",
@@ -373,3 +377,50 @@ def occupancy_figure(occ, decor: GridDecor | None = None, meta: Mapping | None =
                  ha="center", va="top", fontsize=7)
     fig.suptitle(head, fontsize=9)
     return fig
+
+
+# ------------------------------------------------------------------ continuous tasks (figB)
+def continuous_return_panel(ax: plt.Axes, table, task: str, planners: Sequence[str] = ("mm", "meir")) -> None:
+    """Return vs r of ``task``'s rows of the continuous table: mean and interval per planner, E_min dashed."""
+    t = table[table["task"] == task].sort_values("r")
+    for planner in planners:
+        d = t[t["planner"] == planner]
+        if len(d):
+            band(ax, d["r"].to_numpy(), d["return_mean"].to_numpy(), d["return_low"].to_numpy(),
+                 d["return_high"].to_numpy(), label=planner.upper(), color=PALETTE.get(planner))
+    e = t.groupby("r")["e_min_mean"].mean()
+    ax.plot(e.index.to_numpy(), e.to_numpy(), ls="--", marker="_", ms=8, lw=1.0, color=PALETTE["threshold"],
+            label="E_min")
+    ax.set_xlabel("r")
+    ax.set_ylabel("discounted true return")
+    ax.set_title(task)
+
+
+def point_map_panel(ax: plt.Axes, counts: np.ndarray, x0_edges: np.ndarray, x1_edges: np.ndarray, *,
+                    vertical: np.ndarray, horizontal: np.ndarray, centres: np.ndarray, title: str = "",
+                    vmax: float | None = None, cmap: str = "YlOrRd"):
+    """A state-visitation histogram (x0 bins, x1 bins) on the point-mass map: walls as segments
+    (``vertical[k] = (x0, lo, hi)``, ``horizontal[k] = (x1, lo, hi)``), bump centres as crosses.
+    The colour scale is a square-root one (``PowerNorm(0.5)``), so a policy that spreads out stays visible
+    beside one that parks. Returns the image (for a colour bar)."""
+    import matplotlib.colors as mcolors
+
+    c = np.asarray(counts, dtype=float)
+    frac = c / c.sum() if c.sum() > 0 else c
+    im = ax.imshow(frac.T, origin="lower", extent=(x0_edges[0], x0_edges[-1], x1_edges[0], x1_edges[-1]),
+                   cmap=cmap, norm=mcolors.PowerNorm(0.5, vmin=0.0, vmax=vmax), interpolation="nearest",
+                   aspect="equal")
+    for x, lo, hi in np.asarray(vertical, dtype=float).reshape(-1, 3):
+        ax.plot([x, x], [lo, hi], color=WALL_COLOR, lw=2.0)
+    for y, lo, hi in np.asarray(horizontal, dtype=float).reshape(-1, 3):
+        ax.plot([lo, hi], [y, y], color=WALL_COLOR, lw=2.0)
+    cen = np.asarray(centres, dtype=float).reshape(-1, 2)
+    ax.scatter(cen[:, 0], cen[:, 1], marker="x", s=30, color=PALETTE["observer"], label="reward bump centre", zorder=3)
+    ax.set_xlim(x0_edges[0], x0_edges[-1])
+    ax.set_ylim(x1_edges[0], x1_edges[-1])
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.grid(False)
+    if title:
+        ax.set_title(title)
+    return im
