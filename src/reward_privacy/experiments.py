@@ -103,8 +103,9 @@ def model_free_config(overrides: dict[str, Any] | None = None, where: str = "mod
     """``ModelFreeConfig().replace(**overrides)``; an unknown field or a bad value is a ValueError naming ``where``."""
     from .planners.model_free import ModelFreeConfig
 
+    kw = _overrides(ModelFreeConfig, overrides, where)
     try:
-        return ModelFreeConfig().replace(**_overrides(ModelFreeConfig, overrides, where))
+        return ModelFreeConfig().replace(**kw)
     except ValueError as exc:
         raise ValueError(f"{where}: {exc}") from None
 
