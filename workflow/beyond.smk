@@ -22,7 +22,8 @@ REPO = Path(workflow.basedir).parent
 SRC = REPO / "src" / "reward_privacy"
 sys.path.insert(0, str(REPO / "src"))
 # The jobs' scripts import this checkout's library (not another checkout a venv may have installed).
-os.environ["PYTHONPATH"] = os.pathsep.join([str(REPO / "src"), *filter(None, [os.environ.get("PYTHONPATH")])])
+_pp = os.getenv("PYTHONPATH")
+os.environ.update(PYTHONPATH=os.pathsep.join([str(REPO / "src"), _pp] if _pp else [str(REPO / "src")]))
 
 
 def _check_library_overrides():
@@ -94,7 +95,9 @@ wildcard_constraints:
     r=r"\d+\.\d+",
 
 
-PLAN = "results/beyond/plans/{task}/{planner}/r_{r}/seed_{seed}"
+PLAN_JSON = "results/beyond/plans/{task}/{planner}/r_{r}/seed_{seed}/plan.json"
+PLAN_ZIP = "results/beyond/plans/{task}/{planner}/r_{r}/seed_{seed}/policy.zip"
+PLAN_VISITS = "results/beyond/plans/{task}/{planner}/r_{r}/seed_{seed}/visitation.npz"
 RUNS = [(t, p, r_str(r), int(s)) for t in config["tasks"] for p in config["planners"]
         for r in config["fractions"] for s in config["seeds"]]
 GROUNDING = [(e, r_str(r), int(s)) for e in config["grounding"]["envs"] for r in config["grounding"]["fractions"]
@@ -168,9 +171,9 @@ rule task_plan:
         model="results/beyond/references/{task}/seed_{seed}/reference_sac.zip",
         meta="results/beyond/references/{task}/seed_{seed}/reference.json",
     output:
-        plan=PLAN + "/plan.json",
-        model=PLAN + "/policy.zip",
-        visits=PLAN + "/visitation.npz",
+        plan=PLAN_JSON,
+        model=PLAN_ZIP,
+        visits=PLAN_VISITS,
     log:
         "logs/beyond/task_plan/{task}/{planner}/r_{r}/seed_{seed}.log",
     benchmark:
@@ -186,8 +189,8 @@ rule task_observe:
     """AIRL on demos of the private policy: |Pearson|, EPIC and the rollout metric of its recovered reward."""
     input:
         lib=LIB_OBSERVE,
-        plan=PLAN + "/plan.json",
-        model=PLAN + "/policy.zip",
+        plan=PLAN_JSON,
+        model=PLAN_ZIP,
     output:
         "results/beyond/observed/{task}/{planner}/r_{r}/seed_{seed}.json",
     log:

@@ -83,3 +83,13 @@ def test_beyond_smoke_dag(tmp_path) -> None:
     assert dag["n_jobs_benchmarked"] == len(list((tmp_path / "results" / "beyond" / "benchmarks").rglob("*.tsv")))
     plan = read_json(next((tmp_path / "results" / "beyond" / "plans").rglob("plan.json")))
     assert plan["config"]["reference_steps"] == cfg["model_free"]["reference_steps"]
+
+
+def test_beyond_lint_gate() -> None:
+    """snakemake --lint on beyond.smk: only the conda lint (no conda channel on these machines)."""
+    import re
+
+    res = beyond("--lint", "--configfile", str(SMOKE))
+    titles = set(re.findall(r"^\s+\* (.+?):\s*$", res.stdout + res.stderr, flags=re.M))
+    assert titles, "the lint output format changed; no lint titles were parsed"
+    assert titles <= {"Specify a conda environment or container for each rule."}, titles
