@@ -1,5 +1,5 @@
 # The `beyond_smoke` profile: the whole beyond DAG with tiny budgets (minutes). Used by
-# tests/workflow/test_beyond.py with --directory <tmp> --configfile config/beyond_smoke.yaml.
+# tests/workflow/test_beyond_workflow.py with --directory <tmp> --configfile config/beyond_smoke.yaml.
 tasks: [point_rooms]
 seeds: [0]
 fractions: [0.5]
