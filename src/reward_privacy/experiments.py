@@ -27,7 +27,7 @@ from . import metrics, observers, planners, solvers
 from .baselines.dqfn import DQFNResult
 from .mdp import TabularMDP
 
-__all__ = ["ANTI_REWARDS", "StochasticSacPolicy", "airl_config", "compare", "grounding_cell", "load_sac_policy",
+__all__ = ["ANTI_REWARDS", "airl_config", "compare", "grounding_cell", "load_sac_policy",
            "model_free_config", "observe_task_policy", "sac_learner"]
 
 ANTI_REWARDS: dict[str, dict[str, Any]] = {"tau_kl": {}, "w1_nn": {"action_encoding": True}}
@@ -132,32 +132,16 @@ def sac_learner(overrides: dict[str, Any] | None = None, where: str = "rollout")
         raise ValueError(f"{where}: {exc}") from None
 
 
-class StochasticSacPolicy:
-    """``act(obs)``: a sample of an SB3 SAC actor's squashed Gaussian, from its own numpy generator (the
-    sampling of the model-free planners' returned policies, re-created from a saved model)."""
-
-    def __init__(self, actor: Any, seed: int) -> None:
-        self.actor = actor
-        self.rng = np.random.default_rng(int(seed))
-
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        import torch
-
-        o = torch.as_tensor(np.asarray(obs, dtype=np.float32).reshape(1, -1))
-        with torch.no_grad():
-            mean, log_std, _ = self.actor.get_action_dist_params(o)
-        m, s = mean.numpy()[0].astype(np.float64), np.exp(log_std.numpy()[0].astype(np.float64))
-        return np.tanh(m + s * self.rng.standard_normal(m.shape)).astype(np.float32)
-
-
-def load_sac_policy(path: str, seed: int) -> StochasticSacPolicy:
-    """The stochastic policy of an SB3 SAC zip (``plan.model.save``). MM's model carries its Lagrangian
+def load_sac_policy(path: str, seed: int) -> Any:
+    """The stochastic policy (:class:`~reward_privacy.planners.model_free.SacPolicy`) of an SB3 SAC zip (``plan.model.save``). MM's model carries its Lagrangian
     replay buffer class; it is replaced by SB3's default with one slot (only the actor is used)."""
     from stable_baselines3 import SAC
 
     model = SAC.load(path, device="cpu", custom_objects={"replay_buffer_class": None, "replay_buffer_kwargs": {},
                                                          "buffer_size": 1})
-    return StochasticSacPolicy(model.actor, seed)
+    from .planners.model_free import SacPolicy
+
+    return SacPolicy(model.actor, seed)
 
 
 def observe_task_policy(task: Any, policy: Any, *, e_star: float, e_hat: float, n_demos: int, demo_seed: int,

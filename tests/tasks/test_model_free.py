@@ -293,3 +293,13 @@ def test_no_feasible_round_keeps_the_last():
     out = mf._primal_dual(lambda n: None, lambda: next(rounds), lambda: None, lambda s: None,
                           mf.LamHolder(1.0), 20.0, 10.0, TINY.replace(mm_rounds=2, mm_select="best_feasible"))
     assert out["selected_round"] == 1
+
+
+def test_meir_warm_start_trials_begin_at_the_reference_policy(ref):
+    """With no steps, each warm-started MEIR trial is pi*: it meets E_min, and its estimate is E*."""
+    cfg = TINY.replace(meir_steps=0, meir_bisect=0, meir_warm_start=True)
+    warm = mf.plan_task("point_rooms", "meir", seed=0, fraction=0.5, config=cfg, ref=ref)
+    assert warm.estimate == ref.e_star and warm.meets
+    assert warm.lam == cfg.meir_scale_lo  # pi* meets at the top and at the bottom of the range alike
+    cold = mf.plan_task("point_rooms", "meir", seed=0, fraction=0.5, config=cfg.replace(meir_warm_start=False), ref=ref)
+    assert cold.estimate != ref.e_star

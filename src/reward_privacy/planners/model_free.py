@@ -27,8 +27,9 @@ Continuous-state tasks (:mod:`reward_privacy.envs.tasks`):
   the unscaled reward ``r`` with the fixed entropy coefficient ``meir_ent_coef / kappa`` (the same
   optimum; the critic's targets keep the reward's magnitude, where a reward scaled by 100 slowed SAC
   down); :func:`search_scale` finds the smallest ``kappa`` whose policy meets E_min by a
-  geometric bisection on ``[meir_scale_lo, meir_scale_hi]`` (one fresh SAC per trial, decided on the
-  fixed evaluation episodes), assuming the return grows with ``kappa``.
+  geometric bisection on ``[meir_scale_lo, meir_scale_hi]`` (one SAC per trial, started from pi*'s
+  actor and critics like MM's unless ``meir_warm_start`` is off, decided on the fixed evaluation
+  episodes), assuming the return grows with ``kappa``.
 
 Every returned policy is evaluated on the fixed episodes. It *meets* E_min when ``mean >= E_min - 2
 se``; ``shortfall = max(0, E_min - 2 se - mean)`` is how far the mean lies below that threshold (0 iff
@@ -81,6 +82,7 @@ __all__ = [
     "LamHolder",
     "ModelFreeConfig",
     "ModelFreePlan",
+    "SacPolicy",
     "ScaleSearch",
     "TaskReference",
     "check_e_min",
@@ -138,13 +140,13 @@ class ModelFreeConfig:
     mm_select: str = "best_feasible"
     mm_warm_start: bool = True
     mm_normalise: bool = True
-    meir_warm_start: bool = False
+    meir_warm_start: bool = True
     warm_learning_starts: int = 0
     anti_clip: tuple[float, float] = (-5.0, ANTI_CEIL)
-    meir_steps: int = 20_000
+    meir_steps: int = 8_000
     meir_ent_coef: float = 1.0
-    meir_scale_lo: float = 1.0
-    meir_scale_hi: float = 100.0
+    meir_scale_lo: float = 0.3
+    meir_scale_hi: float = 30.0
     meir_bisect: int = 2
     sac_learning_rate: float = 3e-4
     sac_buffer_size: int = 200_000
@@ -500,7 +502,7 @@ def _sac(env: gymnasium.Env, cfg: ModelFreeConfig, gamma: float, seed: int, ent_
     return model
 
 
-class _SacPolicy:
+class SacPolicy:
     """``act(obs)``: a sample of the SAC actor's squashed Gaussian, from its own numpy generator."""
 
     def __init__(self, actor: Any, seed: int) -> None:
@@ -524,7 +526,7 @@ class _UniformPolicy:
 
 
 def _evaluate(task: ContinuousTask, actor: Any, cfg: ModelFreeConfig) -> ReturnEstimate:
-    return estimate_return(task, _SacPolicy(actor, cfg.eval_seed), cfg.n_eval_episodes, cfg.eval_seed)
+    return estimate_return(task, SacPolicy(actor, cfg.eval_seed), cfg.n_eval_episodes, cfg.eval_seed)
 
 
 def _as_task(task: ContinuousTask | str, seed: int) -> ContinuousTask:
@@ -651,7 +653,7 @@ def plan_task(task: ContinuousTask | str, planner: str, *, seed: int, fraction: 
                          float(cfg.mm_ent_coef), holder, ref.model if cfg.mm_warm_start else None)
 
             def evaluate() -> tuple[float, float]:
-                ep = rollouts(task, _SacPolicy(model.actor, cfg.round_eval_seed), cfg.round_eval_episodes,
+                ep = rollouts(task, SacPolicy(model.actor, cfg.round_eval_seed), cfg.round_eval_episodes,
                               cfg.round_eval_seed)
                 rm = anti.batch(ep.obs[:, :-1].reshape(-1, ep.obs.shape[-1]), ep.acts.reshape(-1, ep.acts.shape[-1]))
                 return (float(discounted_returns(ep.rews, task.gamma).mean()),
@@ -662,7 +664,7 @@ def plan_task(task: ContinuousTask | str, planner: str, *, seed: int, fraction: 
                               holder, e, scale, cfg)
             est = _evaluate(task, model.actor, cfg)
             steps["mm"] = cfg.mm_rounds * cfg.mm_round_steps
-            ep = rollouts(task, _SacPolicy(model.actor, cfg.eval_seed), cfg.n_eval_episodes, cfg.eval_seed)
+            ep = rollouts(task, SacPolicy(model.actor, cfg.eval_seed), cfg.n_eval_episodes, cfg.eval_seed)
             rm = anti.batch(ep.states, ep.acts.reshape(-1, ep.acts.shape[-1])).reshape(ep.rews.shape)
             diag.update({k: v for k, v in pd.items() if k not in ("lam_trace", "lam")},
                         anti_return=float(discounted_returns(rm, task.gamma).mean()))
@@ -684,7 +686,7 @@ def plan_task(task: ContinuousTask | str, planner: str, *, seed: int, fraction: 
             diag.update(meir_trials=[{"scale": s, "meets": ok, "return": trials[s][1].mean, "se": trials[s][1].se}
                                      for s, ok in res.trials])
             lam, trace = float(res.scale), tuple(s for s, _ in res.trials)
-    return ModelFreePlan(planner, task.name, int(seed), model, _SacPolicy(model.actor, cfg.eval_seed), None, est, e,
+    return ModelFreePlan(planner, task.name, int(seed), model, SacPolicy(model.actor, cfg.eval_seed), None, est, e,
                          est.meets(e), shortfall(est, e), lam, tuple(float(x) for x in trace), steps,
                          time.process_time() - t0, diag)
 
