@@ -2,7 +2,7 @@
 # grounding of the model-free MM against the exact MM. Run: make beyond
 #   (snakemake -s workflow/beyond.smk --configfile config/beyond.yaml --cores 2)
 # Validated by workflow/schemas/beyond.schema.yaml; the override mappings are checked against the library.
-tasks: [point_rooms]            # also available: point_zigzag
+tasks: [point_rooms, point_zigzag]
 seeds: [0, 1, 2]
 fractions: [0.25, 0.5, 0.75]
 planners: [mm, meir]

@@ -69,7 +69,7 @@ def lib(*names):
 LIB_BASE = lib("io_utils", "mdp", "solvers")
 LIB_TASK = LIB_BASE + lib("envs", "task_rollout", "planners", "anti_rewards", "gym")
 LIB_OBSERVE = LIB_TASK + lib("observers", "metrics", "metrics_continuous", "experiments", "rollout")
-LIB_TABLE = LIB_BASE + lib("beyond", "stats")
+LIB_TABLE = LIB_BASE + lib("beyond", "stats", "claims")
 LIB_PLOT = LIB_TABLE + lib("plotting", "envs")
 
 
@@ -102,7 +102,7 @@ RUNS = [(t, p, r_str(r), int(s)) for t in config["tasks"] for p in config["plann
         for r in config["fractions"] for s in config["seeds"]]
 GROUNDING = [(e, r_str(r), int(s)) for e in config["grounding"]["envs"] for r in config["grounding"]["fractions"]
              for s in config["grounding"]["seeds"]]
-TABLES = [f"paper_tables/{n}.{x}" for n in ("beyond_continuous", "beyond_grounding") for x in ("csv", "md")]
+TABLES = [f"paper_tables/{n}.{x}" for n in ("beyond_continuous", "beyond_grounding", "beyond_privacy") for x in ("csv", "md")]
 FIGURES = [f"figures/figB_continuous.{x}" for x in ("pdf", "png")]
 
 
@@ -221,7 +221,8 @@ rule grounding:
 
 
 rule beyond_table:
-    """paper_tables/beyond_continuous.{csv,md} (+ per-run CSV) and beyond_grounding.{csv,md}."""
+    """paper_tables/beyond_continuous.{csv,md} (+ per-run CSV), beyond_grounding.{csv,md} and
+    beyond_privacy.{csv,md} (MM against MEIR, paired by seed)."""
     input:
         lib=LIB_TABLE,
         plans=[f"results/beyond/plans/{t}/{p}/r_{r}/seed_{s}/plan.json" for t, p, r, s in RUNS],

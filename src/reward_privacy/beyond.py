@@ -13,6 +13,11 @@ inputs are arrays and the JSON-able dicts the workflow writes per run.
   zero-width interval; ``n = 0``: NaN).
 - :func:`continuous_table`: one row per (task, planner, r) from per-run records; :func:`meets_rate`.
 - :func:`grounding_table`: one row per (env, r, seed) with pass/fail columns.
+- :func:`paired_privacy`: MM against MEIR on the same (task, r, seed), per r and pooled over r: the
+  paired difference of each privacy metric, oriented so that a positive value means MM leaks less
+  (MEIR - MM for |Pearson| and rollout, MM - MEIR for EPIC), with a paired bootstrap interval over the
+  pairs (:func:`reward_privacy.claims.paired_difference`) and a verdict that needs the whole interval
+  on one side of 0.
 """
 
 from __future__ import annotations
@@ -33,6 +38,8 @@ __all__ = [
     "grounding_checks",
     "grounding_table",
     "meets_rate",
+    "paired_privacy",
+    "paired_privacy_markdown",
     "t_interval",
     "total_variation",
     "visitation_histogram",
@@ -220,4 +227,62 @@ def grounding_markdown(table: Any) -> str:
               f"E_ppo >= E_min - {RETURN_TOL} (E* - E_hat). Occupancy TV: total variation of the two state "
               "occupancies, each normalised to a distribution. Privacy: the observer on each policy's exact state "
               "occupancy (metrics.score).", ""]
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------------ MM against MEIR
+PRIVACY_ORIENTATION = {"pearson_abs": -1.0, "epic": 1.0, "rollout": -1.0}  # sign of (MM - MEIR) that favours MM
+
+
+def _verdict(low: float, high: float) -> str:
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return "undecided"
+    return "MM more private" if low > 0 else "MEIR more private" if high < 0 else "undecided"
+
+
+def paired_privacy(runs: Iterable[Mapping[str, Any]], *, a: str = "mm", b: str = "meir"):
+    """One row per (task, r) and per task pooled over r ("all"), metric by metric: planner ``a`` (MM)
+    against ``b`` (MEIR) on the same seeds (pooled: the same (r, seed)).
+
+    Columns: task, r, metric, n_pairs, ``advantage_mean``, ``advantage_low``, ``advantage_high`` (the
+    paired mean of ``sign (a - b)``, sign from :data:`PRIVACY_ORIENTATION`: > 0 means ``a`` leaks less;
+    95% paired bootstrap interval), ``a_wins`` (pairs where ``a`` is strictly more private), ``verdict``.
+    """
+    import pandas as pd
+
+    from .claims import paired_difference
+
+    recs = [r for r in runs if r["planner"] in (a, b)]
+    rows = []
+    for task in sorted({str(r["task"]) for r in recs}):
+        rt = [r for r in recs if str(r["task"]) == task]
+        fracs = sorted({float(r["fraction"]) for r in rt})
+        for frac in [*fracs, None]:
+            sel = [r for r in rt if frac is None or float(r["fraction"]) == frac]
+            key = (lambda r: int(r["seed"])) if frac is not None else (lambda r: f"{float(r['fraction']):g}/{int(r['seed'])}")
+            for metric, sign in PRIVACY_ORIENTATION.items():
+                va = {key(r): sign * _num(r.get(metric)) for r in sel if r["planner"] == a}
+                vb = {key(r): sign * _num(r.get(metric)) for r in sel if r["planner"] == b}
+                d = paired_difference(pd.Series(va, dtype=float), pd.Series(vb, dtype=float))
+                common = [k for k in va if k in vb and math.isfinite(va[k]) and math.isfinite(vb[k])]
+                rows.append({"task": task, "r": "all" if frac is None else f"{frac:g}", "metric": metric,
+                             "n_pairs": int(d.n_seeds), "advantage_mean": float(d.mean), "advantage_low": float(d.low),
+                             "advantage_high": float(d.high), "a_wins": int(sum(va[k] > vb[k] for k in common)),
+                             "verdict": _verdict(float(d.low), float(d.high))})
+    return pd.DataFrame(rows, columns=["task", "r", "metric", "n_pairs", "advantage_mean", "advantage_low",
+                                       "advantage_high", "a_wins", "verdict"])
+
+
+def paired_privacy_markdown(table: Any) -> str:
+    """The markdown of :func:`paired_privacy`."""
+    lines = ["## Does MM leak less than MEIR model-free? Paired by seed, against AIRL", "",
+             "| task | r | metric | pairs | MM's advantage [95% interval] | MM wins | verdict |",
+             "|---|---|---|---|---|---|---|"]
+    for r in table.itertuples(index=False):
+        lines.append(f"| {r.task} | {r.r} | {r.metric} | {r.n_pairs} | {_fmt(r.advantage_mean)} "
+                     f"[{_fmt(r.advantage_low)}, {_fmt(r.advantage_high)}] | {r.a_wins}/{r.n_pairs} | {r.verdict} |")
+    lines += ["", "MM's advantage: the paired mean over seeds (r = all: over (r, seed) pairs) of MEIR - MM for "
+              "|Pearson| and the rollout metric, and of MM - MEIR for EPIC, so > 0 means MM's policy leaks less. "
+              "Interval: paired percentile bootstrap over the pairs (reward_privacy.claims.paired_difference). "
+              "A verdict needs the whole interval on one side of 0.", ""]
     return "\n".join(lines)

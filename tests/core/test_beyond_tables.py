@@ -147,3 +147,39 @@ def test_provenance_from_benchmark_files(tmp_path):
     md = provenance_markdown("# T", p, "abc", 2, {"k": 1})
     assert md.startswith("# T\n") and "| a | 2 | 5.0 | 4.0 | 3.0 |" in md and "summed job wall time: 6 s" in md
     assert "k: 1" in md
+
+
+def _pair_runs(mm_pearson, meir_pearson, fracs=(0.25, 0.5)):
+    runs = []
+    for f in fracs:
+        for s, (a, b) in enumerate(zip(mm_pearson, meir_pearson, strict=True)):
+            runs.append({"task": "t", "planner": "mm", "fraction": f, "seed": s, "pearson_abs": a,
+                         "epic": 1.0 - a, "rollout": a})
+            runs.append({"task": "t", "planner": "meir", "fraction": f, "seed": s, "pearson_abs": b,
+                         "epic": 1.0 - b, "rollout": b})
+    return runs
+
+
+def test_paired_privacy_orients_every_metric_so_positive_favours_mm():
+    """MM's |Pearson| is 0.3 below MEIR's on every seed (EPIC 0.3 above): the advantage is +0.3 on all
+    three metrics, the interval excludes 0 and MM wins every pair; swapping the planners flips it."""
+    runs = _pair_runs([0.1, 0.2, 0.3, 0.4], [0.4, 0.5, 0.6, 0.7])
+    t = beyond.paired_privacy(runs)
+    assert set(t["r"]) == {"0.25", "0.5", "all"} and set(t["metric"]) == {"pearson_abs", "epic", "rollout"}
+    assert np.allclose(t["advantage_mean"], 0.3) and (t["verdict"] == "MM more private").all()
+    pooled = t[t["r"] == "all"]
+    assert (pooled["n_pairs"] == 8).all() and (pooled["a_wins"] == 8).all()
+    flipped = beyond.paired_privacy(runs, a="meir", b="mm")
+    assert np.allclose(flipped["advantage_mean"], -0.3) and (flipped["verdict"] == "MEIR more private").all()
+    md = beyond.paired_privacy_markdown(t)
+    assert "| t | all | pearson_abs | 8 | 0.3 [0.3, 0.3] | 8/8 | MM more private |" in md
+
+
+def test_paired_privacy_is_undecided_when_the_sign_flips_and_pairs_only_matching_seeds():
+    runs = _pair_runs([0.1, 0.6, 0.2, 0.5], [0.4, 0.3, 0.5, 0.2], fracs=(0.5,))
+    runs.append({"task": "t", "planner": "mm", "fraction": 0.5, "seed": 9, "pearson_abs": 0.0, "epic": 1.0,
+                 "rollout": 0.0})  # no MEIR partner: not paired
+    t = beyond.paired_privacy(runs)
+    row = t[(t["r"] == "0.5") & (t["metric"] == "pearson_abs")].iloc[0]
+    assert row["n_pairs"] == 4 and row["a_wins"] == 2 and row["verdict"] == "undecided"
+    assert row["advantage_low"] < 0 < row["advantage_high"]

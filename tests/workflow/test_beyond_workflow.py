@@ -74,6 +74,13 @@ def test_beyond_smoke_dag(tmp_path) -> None:
     assert len(g) == len(gcfg["envs"]) * len(gcfg["fractions"]) * len(gcfg["seeds"])
     assert {"objective_gap_frac", "gap_ok", "return_ok", "occupancy_tv", "ppo_epic", "exact_epic"} <= set(g.columns)
     assert g["occupancy_tv"].between(0, 1).all()
+    pp = pd.read_csv(tmp_path / "paper_tables" / "beyond_privacy.csv")
+    assert set(pp["metric"]) == {"pearson_abs", "epic", "rollout"}
+    assert set(pp["r"].astype(str)) == {f"{float(r):g}" for r in cfg["fractions"]} | {"all"}
+    pr = pp[pp["metric"] == "pearson_abs"]
+    n_all = len(cfg["seeds"]) * len(cfg["fractions"])
+    assert list(pr["n_pairs"]) == [len(cfg["seeds"]) if r != "all" else n_all for r in pr["r"].astype(str)]
+    assert "verdict" in (tmp_path / "paper_tables" / "beyond_privacy.md").read_text()
     for ext in ("pdf", "png"):
         assert (tmp_path / "figures" / f"figB_continuous.{ext}").stat().st_size > 1000
     prov = (tmp_path / "paper_tables" / "PROVENANCE_beyond.md").read_text()
