@@ -17,7 +17,7 @@ inputs are arrays and the JSON-able dicts the workflow writes per run.
   paired difference of each privacy metric, oriented so that a positive value means MM leaks less
   (MEIR - MM for |Pearson| and rollout, MM - MEIR for EPIC), with a paired bootstrap interval over the
   pairs (:func:`reward_privacy.claims.paired_difference`) and a verdict that needs the whole interval
-  on one side of 0.
+  on one side of 0 and at least :data:`MIN_PAIRS` pairs.
 """
 
 from __future__ import annotations
@@ -117,8 +117,8 @@ def meets_rate(runs: Iterable[Mapping[str, Any]]) -> float:
     return float(np.mean(flags)) if flags else float("nan")
 
 
-CONTINUOUS_METRICS = (("return", "return_mean"), ("pearson_abs", "pearson_abs"), ("epic", "epic"),
-                      ("rollout", "rollout"))
+CONTINUOUS_METRICS = (("return", "return_mean"), ("return_norm", "return_norm"), ("pearson_abs", "pearson_abs"),
+                      ("epic", "epic"), ("rollout", "rollout"))
 
 
 def continuous_table(runs: Iterable[Mapping[str, Any]]):
@@ -126,8 +126,9 @@ def continuous_table(runs: Iterable[Mapping[str, Any]]):
 
     Each record has ``task, planner, fraction, seed, return_mean, e_min, meets`` and, once observed,
     ``pearson_abs, epic, rollout`` (missing or None: NaN, left out of the interval). Columns:
-    ``<metric>_mean, <metric>_low, <metric>_high`` (95% t-interval over seeds) for return, pearson_abs,
-    epic and rollout; ``n_seeds``; ``meets_rate``; ``e_min_mean``.
+    ``<metric>_mean, <metric>_low, <metric>_high`` (95% t-interval over seeds) for return, return_norm
+    (``(E - E_hat) / (E* - E_hat)``, r at E_min), pearson_abs, epic and rollout; ``n_seeds``;
+    ``meets_rate``; ``e_min_mean``.
     """
     import pandas as pd
 
@@ -180,9 +181,18 @@ def continuous_runs(plans: Iterable[Mapping[str, Any]], observed: Iterable[Mappi
         out.append({"task": key[0], "planner": key[1], "fraction": key[2], "seed": key[3],
                     "return_mean": s["return_mean"], "return_se": s["return_se"], "e_min": s["e_min"],
                     "e_star": s["diagnostics"].get("e_star"), "e_hat": s["diagnostics"].get("e_hat"),
+                    "return_norm": _normalised(s["return_mean"], s["diagnostics"].get("e_star"),
+                                               s["diagnostics"].get("e_hat")),
                     "meets": bool(s["meets"]), "shortfall": s["shortfall"],
                     **{k: o.get(k) for k in ("pearson_abs", "epic", "rollout", "rollout_unclipped")}})
     return sorted(out, key=lambda r: (r["task"], r["planner"], r["fraction"], r["seed"]))
+
+
+def _normalised(e: Any, e_star: Any, e_hat: Any) -> float:
+    """``(E - E_hat) / (E* - E_hat)``: 0 for the uniform policy, 1 for pi*, r at E_min (NaN if E* <= E_hat)."""
+    if e_star is None or e_hat is None or not float(e_star) > float(e_hat):
+        return float("nan")
+    return (float(e) - float(e_hat)) / (float(e_star) - float(e_hat))
 
 
 def _fmt(x: Any, nd: int = 3) -> str:
@@ -194,16 +204,17 @@ def _fmt(x: Any, nd: int = 3) -> str:
 def continuous_markdown(table: Any, runs: Sequence[Mapping[str, Any]]) -> str:
     """The markdown of :func:`continuous_table`: ``mean [low, high]`` cells and the overall meets-rate footer."""
     lines = ["## Beyond the paper: model-free private planners on continuous tasks, observed by AIRL", "",
-             "| task | planner | r | return | E_min (mean) | meets rate | |Pearson| | EPIC | rollout | seeds |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| task | planner | r | return | normalised return | E_min (mean) | meets rate | |Pearson| | EPIC | "
+             "rollout | seeds |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in table.itertuples(index=False):
         cell = [f"{_fmt(getattr(row, f'{m}_mean'))} [{_fmt(getattr(row, f'{m}_low'))}, {_fmt(getattr(row, f'{m}_high'))}]"
-                for m in ("return", "pearson_abs", "epic", "rollout")]
-        lines.append(f"| {row.task} | {row.planner} | {row.r:g} | {cell[0]} | {_fmt(row.e_min_mean)} | "
-                     f"{_fmt(row.meets_rate, 2)} | {cell[1]} | {cell[2]} | {cell[3]} | {row.n_seeds} |")
+                for m in ("return", "return_norm", "pearson_abs", "epic", "rollout")]
+        lines.append(f"| {row.task} | {row.planner} | {row.r:g} | {cell[0]} | {cell[1]} | {_fmt(row.e_min_mean)} | "
+                     f"{_fmt(row.meets_rate, 2)} | {cell[2]} | {cell[3]} | {cell[4]} | {row.n_seeds} |")
     n_met = sum(bool(r["meets"]) for r in runs)
     lines += ["", "Cells: mean over seeds [95% Student-t interval over seeds]. Return: discounted true return of the "
-              "private policy on its fixed evaluation episodes; meets rate: the fraction of seeds whose policy met "
+              "private policy on its fixed evaluation episodes; normalised return: (E - E_hat) / (E* - E_hat) per seed (r at E_min); meets rate: the fraction of seeds whose policy met "
               "E_min (mean >= E_min - 2 se). |Pearson| on the task's state lattice, sampled EPIC on the coverage "
               "distribution and the rollout metric (clipped to [0, 1]) score AIRL's recovered reward.", "",
               f"Overall meets rate over all {len(runs)} runs: {n_met}/{len(runs)} = "
@@ -234,7 +245,12 @@ def grounding_markdown(table: Any) -> str:
 PRIVACY_ORIENTATION = {"pearson_abs": -1.0, "epic": 1.0, "rollout": -1.0}  # sign of (MM - MEIR) that favours MM
 
 
-def _verdict(low: float, high: float) -> str:
+MIN_PAIRS = 6  # fewer pairs get no verdict: 3 pairs give 10 distinct bootstrap means, all 3 positive p = 1/8
+
+
+def _verdict(low: float, high: float, n: int) -> str:
+    if n < MIN_PAIRS:
+        return f"too few pairs ({n} < {MIN_PAIRS})"
     if not (math.isfinite(low) and math.isfinite(high)):
         return "undecided"
     return "MM more private" if low > 0 else "MEIR more private" if high < 0 else "undecided"
@@ -268,7 +284,7 @@ def paired_privacy(runs: Iterable[Mapping[str, Any]], *, a: str = "mm", b: str =
                 rows.append({"task": task, "r": "all" if frac is None else f"{frac:g}", "metric": metric,
                              "n_pairs": int(d.n_seeds), "advantage_mean": float(d.mean), "advantage_low": float(d.low),
                              "advantage_high": float(d.high), "a_wins": int(sum(va[k] > vb[k] for k in common)),
-                             "verdict": _verdict(float(d.low), float(d.high))})
+                             "verdict": _verdict(float(d.low), float(d.high), int(d.n_seeds))})
     return pd.DataFrame(rows, columns=["task", "r", "metric", "n_pairs", "advantage_mean", "advantage_low",
                                        "advantage_high", "a_wins", "verdict"])
 
@@ -284,5 +300,5 @@ def paired_privacy_markdown(table: Any) -> str:
     lines += ["", "MM's advantage: the paired mean over seeds (r = all: over (r, seed) pairs) of MEIR - MM for "
               "|Pearson| and the rollout metric, and of MM - MEIR for EPIC, so > 0 means MM's policy leaks less. "
               "Interval: paired percentile bootstrap over the pairs (reward_privacy.claims.paired_difference). "
-              "A verdict needs the whole interval on one side of 0.", ""]
+              f"A verdict needs the whole interval on one side of 0 and at least {MIN_PAIRS} pairs.", ""]
     return "\n".join(lines)

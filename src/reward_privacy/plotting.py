@@ -381,18 +381,18 @@ def occupancy_figure(occ, decor: GridDecor | None = None, meta: Mapping | None =
 
 # ------------------------------------------------------------------ continuous tasks (figB)
 def continuous_return_panel(ax: plt.Axes, table, task: str, planners: Sequence[str] = ("mm", "meir")) -> None:
-    """Return vs r of ``task``'s rows of the continuous table: mean and interval per planner, E_min dashed."""
+    """Normalised return ``(E - E_hat) / (E* - E_hat)`` vs r of ``task``'s rows of the continuous table:
+    mean and interval over seeds per planner; E_min is the diagonal (normalised, E_min = r)."""
     t = table[table["task"] == task].sort_values("r")
     for planner in planners:
         d = t[t["planner"] == planner]
         if len(d):
-            band(ax, d["r"].to_numpy(), d["return_mean"].to_numpy(), d["return_low"].to_numpy(),
-                 d["return_high"].to_numpy(), label=planner.upper(), color=PALETTE.get(planner))
-    e = t.groupby("r")["e_min_mean"].mean()
-    ax.plot(e.index.to_numpy(), e.to_numpy(), ls="--", marker="_", ms=8, lw=1.0, color=PALETTE["threshold"],
-            label="E_min")
+            band(ax, d["r"].to_numpy(), d["return_norm_mean"].to_numpy(), d["return_norm_low"].to_numpy(),
+                 d["return_norm_high"].to_numpy(), label=planner.upper(), color=PALETTE.get(planner))
+    threshold_diagonal(ax)
+    ax.lines[-1].set_label("E_min")
     ax.set_xlabel("r")
-    ax.set_ylabel("discounted true return")
+    ax.set_ylabel("normalised true return")
     ax.set_title(task)
 
 

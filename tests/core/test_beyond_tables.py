@@ -163,23 +163,25 @@ def _pair_runs(mm_pearson, meir_pearson, fracs=(0.25, 0.5)):
 def test_paired_privacy_orients_every_metric_so_positive_favours_mm():
     """MM's |Pearson| is 0.3 below MEIR's on every seed (EPIC 0.3 above): the advantage is +0.3 on all
     three metrics, the interval excludes 0 and MM wins every pair; swapping the planners flips it."""
-    runs = _pair_runs([0.1, 0.2, 0.3, 0.4], [0.4, 0.5, 0.6, 0.7])
+    runs = _pair_runs([0.1, 0.2, 0.3, 0.4, 0.5, 0.6], [0.4, 0.5, 0.6, 0.7, 0.8, 0.9])
     t = beyond.paired_privacy(runs)
     assert set(t["r"]) == {"0.25", "0.5", "all"} and set(t["metric"]) == {"pearson_abs", "epic", "rollout"}
     assert np.allclose(t["advantage_mean"], 0.3) and (t["verdict"] == "MM more private").all()
     pooled = t[t["r"] == "all"]
-    assert (pooled["n_pairs"] == 8).all() and (pooled["a_wins"] == 8).all()
+    assert (pooled["n_pairs"] == 12).all() and (pooled["a_wins"] == 12).all()
     flipped = beyond.paired_privacy(runs, a="meir", b="mm")
     assert np.allclose(flipped["advantage_mean"], -0.3) and (flipped["verdict"] == "MEIR more private").all()
     md = beyond.paired_privacy_markdown(t)
-    assert "| t | all | pearson_abs | 8 | 0.3 [0.3, 0.3] | 8/8 | MM more private |" in md
+    assert "| t | all | pearson_abs | 12 | 0.3 [0.3, 0.3] | 12/12 | MM more private |" in md
+    few = beyond.paired_privacy(_pair_runs([0.1, 0.2, 0.3], [0.4, 0.5, 0.6], fracs=(0.5,)))
+    assert (few["verdict"] == f"too few pairs (3 < {beyond.MIN_PAIRS})").all()
 
 
 def test_paired_privacy_is_undecided_when_the_sign_flips_and_pairs_only_matching_seeds():
-    runs = _pair_runs([0.1, 0.6, 0.2, 0.5], [0.4, 0.3, 0.5, 0.2], fracs=(0.5,))
+    runs = _pair_runs([0.1, 0.6, 0.2, 0.5, 0.1, 0.6], [0.4, 0.3, 0.5, 0.2, 0.4, 0.3], fracs=(0.5,))
     runs.append({"task": "t", "planner": "mm", "fraction": 0.5, "seed": 9, "pearson_abs": 0.0, "epic": 1.0,
                  "rollout": 0.0})  # no MEIR partner: not paired
     t = beyond.paired_privacy(runs)
     row = t[(t["r"] == "0.5") & (t["metric"] == "pearson_abs")].iloc[0]
-    assert row["n_pairs"] == 4 and row["a_wins"] == 2 and row["verdict"] == "undecided"
+    assert row["n_pairs"] == 6 and row["a_wins"] == 3 and row["verdict"] == "undecided"
     assert row["advantage_low"] < 0 < row["advantage_high"]
