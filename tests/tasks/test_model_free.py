@@ -224,10 +224,15 @@ def test_cli_task_reference_and_task_plan_write_their_files(tmp_path):
     rdir = tmp_path / "ref"
     assert main(["task-reference", "--task", "point_zigzag", "--seed", "1", "--config", str(over),
                  "--out", str(rdir)]) == 0
-    out = tmp_path / "run.json"
+    out, zipped = tmp_path / "run.json", tmp_path / "policy.zip"
     assert main(["task-plan", "--task", "point_zigzag", "--seed", "1", "--planner", "mm", "--fraction", "0.5",
-                 "--reference", str(rdir), "--config", str(over), "--out", str(out)]) == 0
+                 "--reference", str(rdir), "--config", str(over), "--out", str(out), "--model-out", str(zipped)]) == 0
     got = json.loads(out.read_text())
+    from reward_privacy.experiments import load_sac_policy
+
+    act = load_sac_policy(str(zipped), 0)(np.array([0.1, 0.1], dtype=np.float32))
+    assert got["model"] == str(zipped) and act.shape == (2,) and np.all(np.abs(act) <= 1.0)
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left behind
     assert got["planner"] == "mm" and len(got["lam_trace"]) == TINY.mm_rounds and got["steps"] == {"mm": 400}
     assert got["meets"] == (got["shortfall"] == 0.0) and got["config"]["mm_round_steps"] == TINY.mm_round_steps
     bad = tmp_path / "bad.json"

@@ -4,7 +4,8 @@
 ``DIR/reference.json`` (E*, E_hat with standard errors). ``task-plan --task T --seed S --planner mm|meir
 --fraction r --out run.json [--reference DIR] [--config overrides.json]`` plans one cell (training the
 reference first unless ``--reference`` is given) and writes the return estimate, E_min, meets,
-shortfall, the lambda trace, the budgets and the config. ``--config`` is a JSON object of
+shortfall, the lambda trace, the budgets and the config (``--model-out M.zip`` also saves the policy's SB3
+model, written atomically). ``--config`` is a JSON object of
 :class:`~reward_privacy.planners.model_free.ModelFreeConfig` fields to override.
 """
 
@@ -30,6 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--e-min", type=float, help="reward constraint E_min")
     p.add_argument("--reference", default=None, help="folder written by task-reference (same task and seed)")
     p.add_argument("--out", required=True, help="output .json")
+    p.add_argument("--model-out", default=None,
+                   help="also save the private policy's SB3 model (.zip; load with experiments.load_sac_policy)")
     p.set_defaults(func=run_plan)
 
 
@@ -72,6 +75,14 @@ def run_plan(args: argparse.Namespace) -> int:
                        config=cfg, ref=ref)
     out = res.summary()
     out["config"] = dataclasses.asdict(cfg)
+    if args.model_out is not None:
+        from pathlib import Path
+
+        dest = Path(args.model_out)
+        tmp = dest.with_name(f".{dest.stem}.tmp.zip")  # SB3 appends .zip to a name without it
+        res.model.save(str(tmp))
+        tmp.replace(dest)
+        out["model"] = str(dest)
     write_json(args.out, out)
     print(f"{res.planner} {res.task} seed {res.seed}: return = {res.estimate.mean:.6g} (se {res.estimate.se:.3g}) "
           f"e_min = {res.e_min:.6g} meets = {res.meets} lam = {res.lam:.6g} -> {args.out}")
