@@ -99,37 +99,34 @@ def _overrides(cls: type, overrides: dict[str, Any] | None, where: str) -> dict[
     return out
 
 
+def _build(cls: type, overrides: dict[str, Any] | None, where: str, make: Any) -> Any:
+    """``make(**overrides)`` after checking the names against ``cls``'s fields; a ValueError names ``where``."""
+    kw = _overrides(cls, overrides, where)
+    try:
+        return make(**kw)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
 def model_free_config(overrides: dict[str, Any] | None = None, where: str = "model_free"):
     """``ModelFreeConfig().replace(**overrides)``; an unknown field or a bad value is a ValueError naming ``where``."""
     from .planners.model_free import ModelFreeConfig
 
-    kw = _overrides(ModelFreeConfig, overrides, where)
-    try:
-        return ModelFreeConfig().replace(**kw)
-    except ValueError as exc:
-        raise ValueError(f"{where}: {exc}") from None
+    return _build(ModelFreeConfig, overrides, where, ModelFreeConfig().replace)
 
 
 def airl_config(overrides: dict[str, Any] | None = None, where: str = "observer.airl"):
     """``AIRLConfig(**overrides)`` with the same error convention as :func:`model_free_config`."""
     from .observers.airl import AIRLConfig
 
-    kw = _overrides(AIRLConfig, overrides, where)
-    try:
-        return AIRLConfig(**kw)
-    except ValueError as exc:
-        raise ValueError(f"{where}: {exc}") from None
+    return _build(AIRLConfig, overrides, where, AIRLConfig)
 
 
 def sac_learner(overrides: dict[str, Any] | None = None, where: str = "rollout"):
     """The rollout metric's ``SACLearner(**overrides)`` (``n_eval_episodes`` is not the learner's: drop it first)."""
     from .metrics_continuous import SACLearner
 
-    kw = _overrides(SACLearner, overrides, where)
-    try:
-        return SACLearner(**kw)
-    except ValueError as exc:
-        raise ValueError(f"{where}: {exc}") from None
+    return _build(SACLearner, overrides, where, SACLearner)
 
 
 def load_sac_policy(path: str, seed: int) -> Any:
