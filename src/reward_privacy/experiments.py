@@ -34,8 +34,8 @@ ANTI_REWARDS: dict[str, dict[str, Any]] = {"tau_kl": {}, "w1_nn": {"action_encod
 
 
 def _observe(mdp: TabularMDP, rho_s: np.ndarray, observer: str, seed: int,
-             e_star: float, e_hat: float) -> dict[str, float]:
-    rec = observers.observe(observer, mdp, state_occupancy=rho_s, seed=seed)
+             e_star: float, e_hat: float, **params: Any) -> dict[str, float]:
+    rec = observers.observe(observer, mdp, state_occupancy=rho_s, seed=seed, **params)
     return metrics.score(mdp, rec.reward, e_star=e_star, e_hat=e_hat)
 
 
@@ -211,9 +211,7 @@ def grounding_cell(mdp: TabularMDP, fraction: float, seed: int, config: Any = No
                                        e_star=e_star, e_hat=e_hat))
     ppo_s = _mf.tabular_occupancy(mdp, ppo.policy_table).state
     out["occupancy_tv"] = beyond.total_variation(ppo_s, ex.state_occupancy)
-    params = dict(observer_params or {})
     for name, rho in (("ppo", ppo_s), ("exact", ex.state_occupancy)):
-        rec = observers.observe(observer, mdp, state_occupancy=rho, seed=int(seed), **params)
-        sc = metrics.score(mdp, rec.reward, e_star=e_star, e_hat=e_hat)
+        sc = _observe(mdp, rho, observer, int(seed), e_star, e_hat, **(observer_params or {}))
         out.update({f"{name}_{k}": float(v) for k, v in sc.items()})
     return out
