@@ -174,9 +174,21 @@ def test_exact_dp_kernels_equal_the_numpy_dp():
     mdp = dense.replace(P=sp.csr_matrix(P.reshape(S * A, S)))
     assert exact._union4(mdp) is None  # more than 4 successors per state: the CSR kernel
     grid_mdp = open_grid(4, side=5, horizon=H)
-    for m in (mdp, grid_mdp):
+    # a ring with 3 actions (left, stay, right; slip to the neighbours): the state-union kernel's
+    # general-A branch; integer rewards and anti-rewards make ties, which go to the lowest action
+    ring = np.zeros((S, 3, S))
+    for s in range(S):
+        for a, step in enumerate((-1, 0, 1)):
+            ring[s, a, (s + step) % S] += 0.8
+            ring[s, a, (s - 1) % S] += 0.1
+            ring[s, a, (s + 1) % S] += 0.1
+    ring_mdp = TabularMDP(sp.csr_matrix(ring.reshape(S * 3, S)), rng.integers(0, 2, S).astype(float), 0.95, H,
+                          np.full(S, 1.0 / S))
+    assert exact._union4(ring_mdp) is not None and ring_mdp.n_actions == 3
+    for m, tie in ((mdp, False), (grid_mdp, False), (ring_mdp, True)):
         d = m.densified()
-        rm = rng.uniform(0, 1, (m.n_states, m.n_actions))
+        rm = (rng.integers(0, 2, (m.n_states, m.n_actions)).astype(float) if tie
+              else rng.uniform(0, 1, (m.n_states, m.n_actions)))
         lams = np.array([0.0, 0.7, 3.0, 250.0])
         a, b = exact._dp(m, m.reward_sa, rm, lams, keep_actions=True), exact._dp(d, d.reward_sa, rm, lams, keep_actions=True)
         for x, y in zip(a, b):

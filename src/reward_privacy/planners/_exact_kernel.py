@@ -96,31 +96,47 @@ def dp_union4(succ, pid, table, R, rm, lam, gamma, H, acts):  # pragma: no cover
             if keep:
                 acts[i, H - 1, s] = ba
         for t in range(H - 2, -1, -1):
-            for s in range(S):
-                j0, j1, j2, j3 = succ[s, 0], succ[s, 1], succ[s, 2], succ[s, 3]
-                r0, r1, r2, r3 = V[j0, 0], V[j1, 0], V[j2, 0], V[j3, 0]
-                o0, o1, o2, o3 = V[j0, 1], V[j1, 1], V[j2, 1], V[j3, 1]
-                best = 0.0
-                bR = 0.0
-                bO = 0.0
-                ba = 0
-                for a in range(A):
-                    k = pid[s, a]
-                    p0, p1, p2, p3 = table[k, 0], table[k, 1], table[k, 2], table[k, 3]
-                    qR = R[s, a] + gamma * ((((0.0 + p0 * r0) + p1 * r1) + p2 * r2) + p3 * r3)
-                    qO = rm[s, a] + gamma * ((((0.0 + p0 * o0) + p1 * o1) + p2 * o2) + p3 * o3)
-                    val = li * qR + qO
-                    take = a == 0 or val > best
-                    best = val if take else best
-                    bR = qR if take else bR
-                    bO = qO if take else bO
-                    ba = a if take else ba
-                W[s, 0] = bR
-                W[s, 1] = bO
-                if keep:
-                    acts[i, t, s] = ba
+            if A == 4:  # the grid worlds' case: a literal trip count, so LLVM unrolls the action loop
+                for s in range(S):
+                    ba = _union4_state(s, succ, pid, table, R, rm, li, gamma, V, W, 4)
+                    if keep:
+                        acts[i, t, s] = ba
+            else:
+                for s in range(S):
+                    ba = _union4_state(s, succ, pid, table, R, rm, li, gamma, V, W, A)
+                    if keep:
+                        acts[i, t, s] = ba
             V, W = W, V
         for s in range(S):
             vR[i, s] = V[s, 0]
             vO[i, s] = V[s, 1]
     return vR, vO
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _union4_state(s, succ, pid, table, R, rm, li, gamma, V, W, A):  # pragma: no cover (compiled)
+    """One state of one step of :func:`dp_union4`: writes ``W[s] = (qR, qO)`` of the first maximiser of
+    ``li qR + qO`` over a < A and returns it (a strict > keeps the first; the selects stay branch-free)."""
+    j0, j1, j2, j3 = succ[s, 0], succ[s, 1], succ[s, 2], succ[s, 3]
+    r0, r1, r2, r3 = V[j0, 0], V[j1, 0], V[j2, 0], V[j3, 0]
+    o0, o1, o2, o3 = V[j0, 1], V[j1, 1], V[j2, 1], V[j3, 1]
+    k = pid[s, 0]
+    p0, p1, p2, p3 = table[k, 0], table[k, 1], table[k, 2], table[k, 3]
+    bR = R[s, 0] + gamma * ((((0.0 + p0 * r0) + p1 * r1) + p2 * r2) + p3 * r3)
+    bO = rm[s, 0] + gamma * ((((0.0 + p0 * o0) + p1 * o1) + p2 * o2) + p3 * o3)
+    best = li * bR + bO
+    ba = 0
+    for a in range(1, A):
+        k = pid[s, a]
+        p0, p1, p2, p3 = table[k, 0], table[k, 1], table[k, 2], table[k, 3]
+        qR = R[s, a] + gamma * ((((0.0 + p0 * r0) + p1 * r1) + p2 * r2) + p3 * r3)
+        qO = rm[s, a] + gamma * ((((0.0 + p0 * o0) + p1 * o1) + p2 * o2) + p3 * o3)
+        val = li * qR + qO
+        take = val > best
+        best = max(val, best)
+        bR = qR if take else bR
+        bO = qO if take else bO
+        ba = a if take else ba
+    W[s, 0] = bR
+    W[s, 1] = bO
+    return ba
