@@ -125,3 +125,38 @@ def test_registry_dispatches_iq_learn_lazily() -> None:
     assert res.name == "iq_learn" and res.reward.shape == (6, 2) and res.state_reward.shape == (6,)
     with pytest.raises(ValueError, match="trajectories"):
         observe("iq_learn", mdp, state_occupancy=np.ones(6))
+
+
+def test_fit_many_is_bit_identical_to_one_call_per_batch_on_grid_worlds() -> None:
+    """Several policy files fitted as one batch give each run exactly the bits of its own call, runs
+    leaving the batch at different iterations included (a loose L-inf stop ends some fits early)."""
+    from reward_privacy import envs
+
+    mdp = envs.make("frozen_lake_5x5", 3)
+    assert mce_paper.batch_independent(mdp)
+    rng = np.random.default_rng(0)
+    occs = [np.stack([solvers.solve(mdp, inverse_temperature=float(b)).state_occupancy for b in rng.uniform(0.2, 5, n)])
+            for n in (3, 1, 4)]
+    seeds = [[7] * 3, [8], [9, 9, 10, 11]]
+    params = {"max_iter": 60, "linf_eps": 0.02}
+    many = mce_paper.fit_many(mdp, occs, seeds, **params)
+    alone = [mce_paper.fit_batch_info(mdp, o, s, **params) for o, s in zip(occs, seeds)]
+    assert len(set(np.concatenate([f.n_iter for f in alone]).tolist())) > 1  # some runs stopped early
+    for a, b in zip(alone, many, strict=True):
+        for field in ("rewards", "n_iter", "converged", "linf", "grad_norm"):
+            np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+
+
+def test_fit_many_fits_a_dense_mdp_one_batch_at_a_time() -> None:
+    """A dense P (BLAS products over the batch) is not batch-independent: fit_many then calls
+    fit_batch_info per batch, so the results are those calls' exactly; bad seeds name the field."""
+    from reward_privacy import envs
+
+    mdp = envs.make("random_mdp", 9)  # about 21 successors per (s, a): the BLAS kernel
+    assert not mce_paper.batch_independent(mdp)
+    occs = [solvers.solve(mdp, inverse_temperature=b).state_occupancy[None, :] for b in (0.5, 2.0)]
+    many = mce_paper.fit_many(mdp, occs, [[1], [2]], max_iter=20)
+    for o, s, f in zip(occs, ([1], [2]), many):
+        np.testing.assert_array_equal(f.rewards, mce_paper.fit_batch_info(mdp, o, s, max_iter=20).rewards)
+    with pytest.raises(ValueError, match="seeds"):
+        mce_paper.fit_many(mdp, occs, [[1]], max_iter=2)

@@ -26,7 +26,16 @@ def test_dry_run(profile: str, tmp_path) -> None:
     out = res.stdout + res.stderr
     for name in TABLES + FIGURES:
         assert name in out, f"{profile}: target {name} is not in the DAG"
-    assert re.search(r"observe\s+\d+", out) and re.search(r"plan\s+\d+", out)
+    # one plan job and one observe job per (env, seed) of the profile's experiments
+    cfg = yaml.safe_load((REPO / "config" / f"{profile}.yaml").read_text())
+    pairs = {(env, int(s)) for x in cfg["experiments"].values() for env, seeds in x["envs"].items() for s in seeds}
+    observed = {(env, int(s)) for x in cfg["experiments"].values() if x["observers"]
+                for env, seeds in x["envs"].items() for s in seeds}
+    plans = dict(re.findall(r"^(plan_\w+_seed_\d+)\s+(\d+)$", out, flags=re.M))
+    observes = dict(re.findall(r"^(observe_\w+_seed_\d+)\s+(\d+)$", out, flags=re.M))
+    assert set(plans) == {f"plan_{e}_seed_{s}" for e, s in pairs}
+    assert set(observes) == {f"observe_{e}_seed_{s}" for e, s in observed}
+    assert set(plans.values()) | set(observes.values()) == {"1"}
 
 
 def test_slurm_profile_dry_run(tmp_path) -> None:

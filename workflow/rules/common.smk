@@ -111,11 +111,11 @@ def env_params(wildcards):
     return {"key": wildcards.env, "make": e["make"], "params": dict(e.get("params", {}))}
 
 
-def plan_params(wildcards):
-    a = dict(config["algorithms"][wildcards.algo])
+def plan_cfg(algo):
+    """The plan script's settings for one algorithm key."""
     return {
-        "key": wildcards.algo,
-        "algorithm": a,
+        "key": algo,
+        "algorithm": dict(config["algorithms"][algo]),
         "fractions": list(config["grid"]["fractions"]),
         "method": config["planning"]["method"],
         "planning_params": dict(config["planning"].get("params", {})),
@@ -123,16 +123,23 @@ def plan_params(wildcards):
     }
 
 
-def observe_params(wildcards):
-    o = config["observers"][wildcards.observer]
-    return {"key": wildcards.observer, "n_demos": o["n_demos"], "params": dict(o.get("params", {})),
-            "grid_baseline": config["algorithms"][wildcards.algo].get("grid_baseline", "e_hat")}
+def observe_cfg(algo, observer):
+    """The observe script's settings for one (algorithm, observer) pair."""
+    o = config["observers"][observer]
+    return {"key": observer, "n_demos": o["n_demos"], "params": dict(o.get("params", {})),
+            "grid_baseline": config["algorithms"][algo].get("grid_baseline", "e_hat")}
 
 
 def dqfn_sigmas():
     """Every noise level DQFN is trained at (Table 1's and Figure 2's): one batched job per (env, seed)."""
     d = config["dqfn"]
     return sorted({sigma_str(s) for s in [*d["sigmas"], *d["fig2_sigmas"]]}, key=float)
+
+
+def dqfn_compare_sigmas():
+    """The noise levels compared per (env, seed): Table 1's and Figure 3's (one dqfn_compare job each)."""
+    d = config["dqfn"]
+    return sorted({sigma_str(s) for s in [*d["sigmas"], config["figures"]["fig3"]["sigma"]]}, key=float)
 
 
 def dqfn_params(wildcards):
@@ -192,6 +199,55 @@ def experiment_runs(experiment):
                 for obs in x["observers"] or [None]:
                     out.append((env, int(seed), algo, obs))
     return out
+
+
+def _all_runs():
+    return [run for x in EXPERIMENTS for run in experiment_runs(x)]
+
+
+def plan_groups():
+    """(env, seed) -> sorted algorithm keys planned for it by any experiment: one plan job each."""
+    out = {}
+    for e, s, a, _ in _all_runs():
+        out.setdefault((e, s), set()).add(a)
+    return {k: sorted(v) for k, v in sorted(out.items())}
+
+
+def observe_groups():
+    """(env, seed) -> sorted (algorithm, observer) pairs observed by any experiment: one observe job each."""
+    out = {}
+    for e, s, a, o in _all_runs():
+        if o is not None:
+            out.setdefault((e, s), set()).add((a, o))
+    return {k: sorted(v) for k, v in sorted(out.items())}
+
+
+# Rough CPU seconds of one member of a group (an algorithm's plan, an (algorithm, observer) pair's fits)
+# per environment, measured on the paper profile; unknown environments count as the default. Priorities
+# follow the estimated job length, so the longest jobs start first and do not form the tail.
+PLAN_COST = {"four_rooms_13x13": 20, "four_rooms_9x9": 10, "default": 1}
+OBSERVE_COST = {"four_rooms_13x13": 60, "four_rooms_9x9": 18, "frozen_lake_10x10": 15, "default": 5}
+
+
+def group_priority(base, costs, env, n_members):
+    """``base`` plus the estimated CPU seconds of a group of ``n_members`` on ``env``."""
+    make = config["envs"][env]["make"]
+    return int(base + costs.get(make, costs["default"]) * n_members)
+
+
+def plan_member(env, seed, algo):
+    """One algorithm of a plan group: its settings and output files."""
+    stem = f"results/policies/{env}/{algo}/seed_{seed}"
+    return {"env": env, "seed": int(seed), "algo": algo, "cfg": plan_cfg(algo),
+            "npz": f"{stem}.npz", "meta": f"{stem}.json"}
+
+
+def observe_member(env, seed, algo, observer):
+    """One (algorithm, observer) pair of an observe group: its settings, input and output files."""
+    pol = f"results/policies/{env}/{algo}/seed_{seed}"
+    return {"env": env, "seed": int(seed), "algo": algo, "cfg": observe_cfg(algo, observer),
+            "npz": f"{pol}.npz", "meta": f"{pol}.json",
+            "out": f"results/observed/{env}/{algo}/{observer}/seed_{seed}.json"}
 
 
 def policy_files(experiment):

@@ -1,7 +1,7 @@
 rule dqfn_train:
     """DQN with functional noise at every noise level, trained in lockstep (dqfn_batched.train_batch):
     greedy policies and their exact occupancies."""
-    priority: 30  # longest jobs (up to ~140 s) first, so they do not form the tail
+    priority: 100  # about a minute each: after the long observe groups, before the short ones
     input:
         unpack(dqfn_mdp),
         lib=LIB_DQFN,
@@ -19,21 +19,23 @@ rule dqfn_train:
 
 
 rule dqfn_compare:
-    """MM (and MEIR) at E_min = E_dp, and MCE-IRL on DQFN's, MM's and MEIR's occupancies."""
-    priority: 25  # their successors, next
+    """For every Table-1 noise level of one (env, seed): MM (and MEIR) at E_min = E_dp, and MCE-IRL on
+    DQFN's, MM's and MEIR's occupancies (one process; each anti-reward built once for all levels)."""
+    priority: 60  # their successors, next
     input:
         unpack(dqfn_mdp),
-        dqfn="results/dqfn/{denv}/sigma_{sigma}/seed_{seed}.npz",
-        dqfn_meta="results/dqfn/{denv}/sigma_{sigma}/seed_{seed}.json",
+        dqfn=expand("results/dqfn/{{denv}}/sigma_{sigma}/seed_{{seed}}.npz", sigma=dqfn_compare_sigmas()),
+        dqfn_meta=expand("results/dqfn/{{denv}}/sigma_{sigma}/seed_{{seed}}.json", sigma=dqfn_compare_sigmas()),
         lib=LIB_COMPARE,
     output:
-        json="results/dqfn_compare/{denv}/sigma_{sigma}/seed_{seed}.json",
-        npz="results/dqfn_compare/{denv}/sigma_{sigma}/seed_{seed}.npz",
+        json=expand("results/dqfn_compare/{{denv}}/sigma_{sigma}/seed_{{seed}}.json", sigma=dqfn_compare_sigmas()),
+        npz=expand("results/dqfn_compare/{{denv}}/sigma_{sigma}/seed_{{seed}}.npz", sigma=dqfn_compare_sigmas()),
     log:
-        "logs/dqfn_compare/{denv}/sigma_{sigma}/seed_{seed}.log",
+        "logs/dqfn_compare/{denv}/seed_{seed}.log",
     benchmark:
-        "results/benchmarks/dqfn_compare/{denv}/sigma_{sigma}/seed_{seed}.tsv"
+        "results/benchmarks/dqfn_compare/{denv}/seed_{seed}.tsv"
     params:
         cfg=dqfn_compare_params,
+        sigmas=[float(s) for s in dqfn_compare_sigmas()],
     script:
         "../scripts/compare_dqfn.py"

@@ -7,6 +7,9 @@ optimum (lambda -> 0, as the authors' bisection), recorded in "slack". Protocol 
 whose tau-KL E- exceeds E_hat, as the Table 3 runs); the W-1 NN anti-reward keeps its E- <= E_hat
 check. A skipped planner has no row; the reason is recorded in "skipped", and "would_skip" records,
 per anti-reward row, whether the E- > E_hat check would have dropped it (PROTOCOL.md's measurement).
+
+One job per (env, seed) runs every noise level in turn; each anti-reward depends on the MDP and the seed
+only, so it is built once and reused (the same object a job per level would build).
 """
 import sys
 import time
@@ -20,22 +23,25 @@ from reward_privacy.io_utils import load_dataclass, read_json, write_json  # noq
 from reward_privacy.mdp import TabularMDP, load_npz, save_npz  # noqa: E402
 
 
-def main(sm) -> None:
+def compare_one(sm, sigma: float, dqfn_npz: str, dqfn_meta: str, out_json: str, out_npz: str, antis: dict) -> None:
+    """One noise level; ``antis`` caches each row's anti-reward across the levels of the job."""
     cfg = sm.params.cfg
     seed = int(sm.wildcards.seed)
     t0 = time.perf_counter()
     mdp = TabularMDP.load(sm.input.mdp)
     ref = load_dataclass(sm.input.ref, planners.Reference)
-    dq = load_npz(sm.input.dqfn)
-    dmeta = read_json(sm.input.dqfn_meta)
+    dq = load_npz(dqfn_npz)
+    dmeta = read_json(dqfn_meta)
     e_min = min(float(dmeta["e_dp"]), float(ref.e_star))
     rows = {"dqfn": {"occ": np.asarray(dq["state_occupancy"]), "policy_return": float(dmeta["e_dp"])}}
     slack, skipped, would_skip = {}, {}, {}
     for row, algo in cfg["compare"].items():
         kwargs = {"ref": ref, "seed": seed}
         if algo.get("anti_reward"):
-            anti = anti_rewards.make(algo["anti_reward"], mdp, ref, rng=np.random.default_rng(seed),
-                                     **algo.get("anti_reward_params", {}))
+            if row not in antis:
+                antis[row] = anti_rewards.make(algo["anti_reward"], mdp, ref, rng=np.random.default_rng(seed),
+                                               **algo.get("anti_reward_params", {}))
+            anti = antis[row]
             check = "pi_star"
             if anti.name == "tau_kl" and cfg["protocol"]["dqfn_tau_kl_skip"] == "none":
                 check = "none"
@@ -63,18 +69,25 @@ def main(sm) -> None:
     else:
         rec = [observers.observe(cfg["observer"], mdp, state_occupancy=o, seed=seed, **cfg["observer_params"]).reward
                for o in occ]
-    out = {"env": sm.wildcards.denv, "sigma": float(sm.wildcards.sigma), "seed": seed, "e_min": e_min,
+    out = {"env": sm.wildcards.denv, "sigma": float(sigma), "seed": seed, "e_min": e_min,
            "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "clipped": {}, "slack": slack, "skipped": skipped,
            "would_skip": would_skip, "protocol": cfg["protocol"],
            "rows": {}}
     for n, r in zip(names, rec, strict=True):
         s = metrics.score(mdp, r)
         out["rows"][n] = {**{k: float(v) for k, v in s.items()}, "policy_return": rows[n]["policy_return"]}
-    save_npz(sm.output.npz, names=np.asarray(names), state_occupancy=occ)
-    write_json(sm.output.json, out)
+    save_npz(out_npz, names=np.asarray(names), state_occupancy=occ)
+    write_json(out_json, out)
     print(f"[dqfn_compare] {out['env']} sigma {out['sigma']} seed {seed}: "
           + ", ".join(f"{n} rho={out['rows'][n]['pearson']:.3f}" for n in names)
           + f" ({time.perf_counter() - t0:.1f} s)", file=sys.stderr)
+
+
+def main(sm) -> None:
+    antis: dict = {}
+    files = zip(sm.params.sigmas, sm.input.dqfn, sm.input.dqfn_meta, sm.output.json, sm.output.npz, strict=True)
+    for sigma, dq_npz, dq_meta, out_json, out_npz in files:
+        compare_one(sm, sigma, dq_npz, dq_meta, out_json, out_npz, antis)
 
 
 main(snakemake)  # noqa: F821

@@ -1,4 +1,7 @@
-"""Rule plan: solve every constraint point of one (env, seed, algorithm) at once (planners.plan_grid).
+"""Rule plan: for each algorithm of one (env, seed), solve every constraint point at once (planners.plan_grid).
+
+The algorithms of a group run one after another in this process, each on its own freshly loaded MDP and
+reference quantities and its own ``default_rng(seed)``: the same work and outputs as a job of its own.
 
 A seed whose anti-reward fails the skip check (E- > E_hat, planners.SeedSkipped; which E- is the
 protocol switch ``kl_skip_check``) is not silent: the JSON marker records skipped=true and the reason, and
@@ -29,12 +32,12 @@ def normalised(e: np.ndarray, base: float, e_star: float) -> np.ndarray:
     return np.clip((np.maximum(e, base) - base) / (e_star - base), 0.0, 1.0)
 
 
-def skip(sm, meta: dict, exc: Exception) -> None:
+def skip(member: dict, meta: dict, exc: Exception) -> None:
     """Write the skip marker (never silent): npz with skipped=1, JSON with the reason."""
     meta.update(skipped=True, reason=str(exc))
     print(f"[plan] SKIPPED {meta['env']} seed {meta['seed']} {meta['algorithm']}: {exc}", file=sys.stderr)
-    save_npz(sm.output.npz, skipped=np.asarray(1))
-    write_json(sm.output.meta, meta)
+    save_npz(member["npz"], skipped=np.asarray(1))
+    write_json(member["meta"], meta)
 
 
 PLAN_METRICS = ("objective", "exact_objective", "exact_gap", "exact_gap_norm", "below_e_minus", "modes_min_slack")
@@ -50,18 +53,19 @@ def plan_metrics(res, span: float, meta: dict) -> dict:
     return out
 
 
-def main(sm) -> None:
-    cfg = sm.params.cfg
+def plan_one(member: dict, mdp_path: str, ref_path: str) -> None:
+    """Plan one algorithm of the group (``member``: env, seed, cfg and the npz / meta output paths)."""
+    cfg = member["cfg"]
     algo = cfg["algorithm"]
-    seed = int(sm.wildcards.seed)
+    seed = int(member["seed"])
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
-    mdp = TabularMDP.load(sm.input.mdp)
-    ref = load_dataclass(sm.input.ref, planners.Reference)
+    mdp = TabularMDP.load(mdp_path)
+    ref = load_dataclass(ref_path, planners.Reference)
     fractions = np.asarray(cfg["fractions"], dtype=np.float64)
     proto = cfg["protocol"]
     skip_check = proto["kl_skip_check"]
-    meta = {"env": sm.wildcards.env, "algorithm": cfg["key"], "seed": seed, "spec": algo, "protocol": proto,
+    meta = {"env": member["env"], "algorithm": cfg["key"], "seed": seed, "spec": algo, "protocol": proto,
             "e_star": float(ref.e_star), "e_hat": float(ref.e_hat), "skipped": False, "reason": ""}
     anti = None
     if algo.get("anti_reward") and algo["planner"] != "mm_mix":
@@ -73,7 +77,7 @@ def main(sm) -> None:
         try:
             planners.check_anti_reward(ref, anti, seed=seed, skip_check=skip_check)
         except planners.SeedSkipped as exc:
-            return skip(sm, meta, exc)
+            return skip(member, meta, exc)
     if algo.get("grid_baseline", "e_hat") == "e_minus":
         if anti is None:
             raise ValueError(f"algorithms.{cfg['key']}.grid_baseline: e_minus needs an anti_reward")
@@ -98,12 +102,12 @@ def main(sm) -> None:
     try:
         results = planners.plan_grid(mdp, algo["planner"], e_mins, ref=ref, seed=seed, **kwargs)
     except planners.SeedSkipped as exc:  # MM^mix: one of its modes' anti-rewards failed the check
-        return skip(sm, meta, exc)
+        return skip(member, meta, exc)
     if algo["planner"] == "meir" and proto["meir_r0"] == "uniform":
         results = [planners.meir.uniform_result(mdp, float(e)) if f < 0.1 - 1e-9 else res
                    for f, e, res in zip(fractions, e_mins, results, strict=True)]
     ret = np.array([float(r.expected_return) for r in results])
-    save_npz(sm.output.npz,
+    save_npz(member["npz"],
              skipped=np.asarray(0),
              fractions=fractions, e_mins=e_mins,
              policy=np.stack([stationary(r.policy) for r in results]),
@@ -115,9 +119,14 @@ def main(sm) -> None:
          "lam": float(r.lam) if r.lam is not None else None, "entropy": float(r.entropy),
          **plan_metrics(r, float(ref.e_star) - base, meta), "diagnostics": r.diagnostics}
         for f, e, x, n, r in zip(fractions, e_mins, ret, norm, results, strict=True)])
-    write_json(sm.output.meta, meta)
-    print(f"[plan] {sm.wildcards.env} seed {seed} {cfg['key']}: {len(results)} points, "
+    write_json(member["meta"], meta)
+    print(f"[plan] {member['env']} seed {seed} {cfg['key']}: {len(results)} points, "
           f"returns {np.round(norm, 3).tolist()} ({time.perf_counter() - t0:.1f} s)", file=sys.stderr)
+
+
+def main(sm) -> None:
+    for member in sm.params.members:
+        plan_one(member, sm.input.mdp, sm.input.ref)
 
 
 main(snakemake)  # noqa: F821

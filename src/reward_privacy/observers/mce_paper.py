@@ -43,7 +43,8 @@ from ..progress import bar
 from ..rollout import Trajectories
 from .base import ObserverResult, check_occupancy, demo_occupancy
 
-__all__ = ["BatchFit", "DEFAULTS", "fit_batch", "fit_batch_info", "init_params", "observe", "torch_soft_occupancy"]
+__all__ = ["BatchFit", "DEFAULTS", "batch_independent", "fit_batch", "fit_batch_info", "fit_many", "init_params",
+           "observe", "torch_soft_occupancy"]
 
 DTYPE = torch.float64
 DEFAULTS: dict[str, Any] = {
@@ -114,6 +115,18 @@ def _forward(p: dict[str, torch.Tensor], phi: torch.Tensor) -> tuple[torch.Tenso
     h.add_(p["b1"][:, None, :]).relu_()  # (B, S, Hd), in place: the same values as relu(pre)
     r = torch.bmm(h, p["W2"].transpose(1, 2))[..., 0] + p["b2"]  # (B, S)
     return r, h
+
+
+def _forward_singletons(p: dict[str, torch.Tensor], phi: torch.Tensor, grp: np.ndarray, r: torch.Tensor,
+                        h: torch.Tensor) -> None:
+    """Overwrite (in place) ``r`` and ``h`` of each row that is the only running row of its group with a
+    forward pass on that row alone: the bits a batch of one gets."""
+    labels, counts = np.unique(grp, return_counts=True)
+    for lab in labels[counts == 1]:
+        i = int(np.flatnonzero(grp == lab)[0])
+        ri, hi = _forward({k: x[i:i + 1] for k, x in p.items()}, phi)
+        r[i] = ri[0]
+        h[i] = hi[0]
 
 
 def _backward(
@@ -236,6 +249,7 @@ def fit_batch_info(
     *,
     init: Mapping[str, Any] | None = None,
     progress: bool = False,
+    groups: Sequence[int] | None = None,
     **params: Any,
 ) -> BatchFit:
     """Train B independent reward nets on demonstration occupancies (B, S); see the module docstring.
@@ -244,6 +258,10 @@ def fit_batch_info(
     instead, as batched arrays ``W1 (B, Hd, F), b1 (B, Hd), W2 (B, 1, Hd), b2 (B, 1)``.
     ``params`` override :data:`DEFAULTS` (lr, max_iter, linf_eps, grad_l2_eps, hidden, features).
     ``progress`` shows a bar of the iterations on standard error (:func:`reward_privacy.progress.bar`).
+    ``groups`` (B,) labels the runs of several batches trained together (:func:`fit_many`): a group left
+    with one running run gets that run's reward from a forward pass of its own, as a call on the group
+    alone would (torch's ``bmm`` rounds a batch of one differently; every other step is independent of
+    the batch).
     """
     cfg = {**DEFAULTS, **params}
     _check_config(cfg)
@@ -291,8 +309,13 @@ def fit_batch_info(
     idx = np.arange(B)  # original index of each row still in the batch
     pbar = bar(int(cfg["max_iter"]), f"MCE-IRL ({B} run{'s' * (B != 1)})", progress)
     with pbar, torch.inference_mode(), _fast_cpu(), threadpool_limits(1):
+        grp = None if groups is None else np.asarray(groups)
+        if grp is not None and grp.shape != (B,):
+            raise ValueError(f"groups: shape {grp.shape}; expected ({B},), one label per run")
         for it in range(1, int(cfg["max_iter"]) + 1):
             r, h = _forward(p, phi)
+            if grp is not None and idx.size > 1:
+                _forward_singletons(p, phi, grp[idx], r, h)
             D = torch_soft_occupancy(P, start, r, gamma, H) if kernel is None else torch.from_numpy(kernel(r.numpy()))
             w = D - demo_t
             g = _backward(p, phi, h, w)
@@ -322,6 +345,42 @@ def fit_batch_info(
                         d[k] = d[k][keep].contiguous()
                 demo_t = demo_t[keep]
     return BatchFit(out_r, n_iter, converged, linf_out, gnorm_out)
+
+
+def batch_independent(mdp: TabularMDP, **params: Any) -> bool:
+    """True where a run's fit is the same, bit for bit, alone or among any batch mates: the compiled kernel
+    on successor lists (grid worlds; no sum runs across runs). A dense P's BLAS products, or the torch
+    path, may round differently with the batch width."""
+    cfg = {**DEFAULTS, **params}
+    if not cfg["kernel"] or mdp.horizon is None:
+        return False
+    return not LearnerOccupancy(mdp.transitions, mdp.start, float(mdp.gamma), int(mdp.horizon),
+                                n_actions=mdp.n_actions).dense
+
+
+def _rows(fit: BatchFit, lo: int, hi: int) -> BatchFit:
+    return BatchFit(fit.rewards[lo:hi], fit.n_iter[lo:hi], fit.converged[lo:hi], fit.linf[lo:hi],
+                    fit.grad_norm[lo:hi])
+
+
+def fit_many(mdp: TabularMDP, state_occupancies: Sequence[np.ndarray], seeds: Sequence[Sequence[int]],
+             **params: Any) -> list[BatchFit]:
+    """:func:`fit_batch_info` of several batches (``state_occupancies[j]`` (B_j, S), ``seeds[j]`` (B_j,))
+    on one MDP with the same ``params``: trained as one batch where :func:`batch_independent` (the same
+    bits as one call per batch, fewer kernel passes per run: about 1.4x faster on Four Rooms), else one
+    call per batch."""
+    occs = [np.atleast_2d(np.asarray(o, dtype=np.float64)) for o in state_occupancies]
+    if len(seeds) != len(occs):
+        raise ValueError(f"seeds: {len(seeds)} batches given for {len(occs)} occupancy batches; expected one each")
+    if len(occs) <= 1 or not batch_independent(mdp, **params):
+        return [fit_batch_info(mdp, o, sd, **params) for o, sd in zip(occs, seeds)]
+    for j, (o, sd) in enumerate(zip(occs, seeds)):
+        if len(sd) != o.shape[0]:
+            raise ValueError(f"seeds[{j}]: {len(sd)} given for {o.shape[0]} occupancies; expected one seed per run")
+    labels = np.repeat(np.arange(len(occs)), [o.shape[0] for o in occs])
+    fit = fit_batch_info(mdp, np.concatenate(occs), [int(x) for sd in seeds for x in sd], groups=labels, **params)
+    ends = np.cumsum([0] + [o.shape[0] for o in occs])
+    return [_rows(fit, int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
 
 
 def fit_batch(mdp: TabularMDP, state_occupancies: np.ndarray, seeds: Sequence[int], **params: Any) -> np.ndarray:
