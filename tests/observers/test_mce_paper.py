@@ -160,3 +160,21 @@ def test_fit_many_fits_a_dense_mdp_one_batch_at_a_time() -> None:
         np.testing.assert_array_equal(f.rewards, mce_paper.fit_batch_info(mdp, o, s, max_iter=20).rewards)
     with pytest.raises(ValueError, match="seeds"):
         mce_paper.fit_many(mdp, occs, [[1]], max_iter=2)
+
+
+def test_torch_bmm_rounds_a_batch_of_one_differently_and_no_other() -> None:
+    """Pins the torch behaviour fit_many works around: the reward net's forward pass gives every row the
+    same bits in any batch of two or more runs, while a batch of one (bmm of a single matrix) rounds its
+    output differently; fit_many therefore gives a group's last running run a forward pass of its own."""
+    from reward_privacy import envs
+
+    mdp = envs.make("frozen_lake_5x5", 3)
+    phi = torch.as_tensor(mdp.features(mce_paper.DEFAULTS["features"]), dtype=torch.float64)
+    p = mce_paper.init_params(phi.shape[1], mce_paper.DEFAULTS["hidden"], list(range(44)))
+    r, h = mce_paper._forward(p, phi)
+    for lo, hi in ((0, 2), (5, 8), (3, 14), (0, 44)):
+        rs, hs = mce_paper._forward({k: x[lo:hi].contiguous() for k, x in p.items()}, phi)
+        assert torch.equal(rs, r[lo:hi]) and torch.equal(hs, h[lo:hi])
+    ones = [mce_paper._forward({k: x[i:i + 1].contiguous() for k, x in p.items()}, phi)[0] for i in range(4)]
+    assert not all(torch.equal(o[0], r[i]) for i, o in enumerate(ones))  # torch's quirk, still present
+    assert max(float((o[0] - r[i]).abs().max()) for i, o in enumerate(ones)) < 1e-12  # round-off only

@@ -1,5 +1,6 @@
 rule mdp:
     """One environment instance and its reference quantities (E*, E_hat, pi*, MEIR at E*)."""
+    priority: 2000  # seconds each, and they unlock everything: all first (no upstream priority in Snakemake)
     input:
         lib=LIB_PLAN,
     output:
