@@ -183,6 +183,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     ap.add_argument("--out", type=Path, default=OUT)
     ap.add_argument("--figure", type=Path, default=FIG)
+    ap.add_argument("--merge", action="store_true",
+                    help="re-measure only --methods and replace their rows in the existing --out (each row "
+                         "keeps its own date and load average)")
     args = ap.parse_args(argv)
     if args.one:
         print(json.dumps(measure(args.one[0], int(args.one[1]))))
@@ -199,17 +202,26 @@ def main(argv: list[str] | None = None) -> int:
             if res.returncode != 0:
                 raise RuntimeError(f"{method} side {side} failed:\n{res.stderr[-3000:]}")
             row = json.loads(res.stdout.strip().splitlines()[-1])
+            row["date_utc"] = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+            row["load_average_1m"] = os.getloadavg()[0]
             rows.append(row)
             print(f"{method:15s} S={row['S']:6d}  wall {row['wall_s']:8.3f} s  cpu {row['cpu_s']:8.3f} s  "
                   f"peak {row['peak_rss_mb']:7.0f} MB", flush=True)
-    exps = {m: exponent([r for r in rows if r["method"] == m]) for m in args.methods}
+    methods = list(args.methods)
+    sides = list(args.sides)
+    if args.merge:  # keep the other methods' rows (and their dates) from the existing file
+        old = json.loads(args.out.read_text())
+        rows = [r for r in old["measurements"] if r["method"] not in args.methods] + rows
+        methods = list(dict.fromkeys([*old["exponents"], *args.methods]))
+        sides = sorted({*old["environment"]["sides"], *sides})
+    exps = {m: exponent([r for r in rows if r["method"] == m]) for m in methods}
     tgt = [r for r in rows if r["method"] == TARGET["method"] and r["S"] == TARGET["S"]]
     result = {
         "benchmark": "bench_scaling",
         "date_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "machine": machine_info(),
         "environment": {"name": "open_grid", "slip": SLIP, "horizon": HORIZON, "gamma": GAMMA, "A": 4,
-                        "sides": list(args.sides)},
+                        "sides": sides},
         "max_side": MAX_SIDE,
         "memory": "peak_rss_mb: the measuring subprocess's ru_maxrss (imports and setup included)",
         "exponent_fit": ("least-squares slope of log(cpu_s) on log(S) over S >= 1000; over S >= 300 for a "
@@ -219,6 +231,10 @@ def main(argv: list[str] | None = None) -> int:
                    "met": bool(tgt and tgt[0]["cpu_s"] < TARGET["limit_s"])},
         "measurements": rows,
     }
+    if args.merge:
+        result["note"] = (f"rows of {sorted(args.methods)} re-measured on {result['date_utc']} (each row's "
+                          "date_utc and load_average_1m); the others are those of the file before: "
+                          + old.get("note", f"measured {old.get('date_utc')}"))
     write_json(args.out, result, __file__)
     figure(result, args.figure)
     print("exponents:", {k: (round(v, 2) if v is not None else None) for k, v in exps.items()})
