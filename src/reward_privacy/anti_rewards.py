@@ -396,6 +396,8 @@ def _w1_once(
     """
     import torch
 
+    from . import _torch_adam
+
     S, A = mdp.n_states, mdp.n_actions
     X = np.ascontiguousarray(_w1_inputs(mdp, action_encoding), dtype=np.float64)  # (N, F), as torch.as_tensor
     N = X.shape[0]
@@ -427,6 +429,8 @@ def _w1_once(
     t_theta, t_grad = torch.from_numpy(theta), torch.from_numpy(grad)
     exp_avg, exp_avg_sq = torch.zeros_like(t_theta), torch.zeros_like(t_theta)  # Adam's state
     denom = torch.empty_like(t_theta)
+    m_np, v_np, denom_np = exp_avg.numpy(), exp_avg_sq.numpy(), denom.numpy()
+    fused = _torch_adam.available()
     # Layer inputs: X, then the ReLU outputs h (N, hidden); gh[k]: dL/dh[k], before the ReLU mask.
     ins = [X] + [_aligned(N, lay.W.shape[1]) for lay in layers[1:]]
     t_ins = [torch.from_numpy(a) for a in ins]
@@ -484,6 +488,11 @@ def _w1_once(
                 # torch.optim.Adam (foreach; no weight decay, not amsgrad) on the flat buffers
                 step += 1
                 bc1, bc2 = 1 - beta1 ** float(step), 1 - beta2 ** float(step)
+                if fused:  # the same bits in two compiled passes (reward_privacy._torch_adam)
+                    _torch_adam.adam_moments(grad, m_np, v_np, 1 - beta1, beta2, 1 - beta2)
+                    torch.sqrt(exp_avg_sq, out=denom)
+                    _torch_adam.adam_update(theta, m_np, denom_np, bc2**0.5, eps, (lr / bc1) * -1)
+                    continue
                 exp_avg.lerp_(t_grad, 1 - beta1)
                 exp_avg_sq.mul_(beta2)
                 exp_avg_sq.addcmul_(t_grad, t_grad, value=1 - beta2)

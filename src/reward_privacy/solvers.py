@@ -24,6 +24,7 @@ import scipy.sparse.linalg as spla
 from scipy.special import logsumexp
 from threadpoolctl import ThreadpoolController
 
+from . import _csr_kernels as _csr
 from .mdp import TabularMDP
 
 __all__ = [
@@ -133,6 +134,7 @@ def _one_blas_thread():
     return _BLAS.limit(limits=1)
 
 
+_COMPILED = True  # the CSR soft VI / occupancy loops compiled (False: the numpy/scipy loops)
 SPARSE_DENSITY = 0.25  # P with fewer non-zeros than this fraction is applied as a CSR matrix
 _OPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -210,6 +212,9 @@ def soft_vi(
     pi = np.empty((*batch, H, S, A))
     V = np.empty((*batch, H, S))
     Q_all = np.empty((*batch, H, S, A)) if return_q else None
+    if _COMPILED and ops.sparse and A <= _csr.MAX_SEQUENTIAL_A and pi.size:
+        _soft_vi_csr(ops.P_flat, r, float(mdp.gamma), pi, V, Q_all)
+        return SoftVI(policy=pi, V=V, Q=Q_all)
     v_next = None
     with _one_blas_thread():
         for t in range(H - 1, -1, -1):
@@ -224,6 +229,28 @@ def soft_vi(
                 Q_all[..., t, :, :] = q
             v_next = v
     return SoftVI(policy=pi, V=V, Q=Q_all)
+
+
+def _soft_vi_csr(P: sp.csr_matrix, r: np.ndarray, gamma: float, pi: np.ndarray, V: np.ndarray,
+                 Q_all: np.ndarray | None) -> None:
+    """:func:`soft_vi`'s loop on a CSR P (S*A, S) with compiled steps (the same bits,
+    :mod:`._csr_kernels`), filling ``pi`` (..., H, S, A), ``V`` (..., H, S) and ``Q_all`` if given."""
+    *batch, H, S, A = pi.shape
+    nb = int(np.prod(batch, dtype=np.int64))
+    r2 = np.ascontiguousarray(np.broadcast_to(r, (*batch, S, A)).reshape(nb, S * A))
+    pi_f, V_f = pi.reshape(nb, H, S * A), V.reshape(nb, H, S)
+    Q_f = None if Q_all is None else Q_all.reshape(nb, H, S * A)
+    q, x = np.empty((nb, S * A)), np.empty((nb, S * A))
+    m, zs = np.empty((nb, S)), np.empty((nb, S))
+    v_next = np.empty((nb, 0))
+    for t in range(H - 1, -1, -1):
+        _csr.backup_max(P.indptr, P.indices, P.data, v_next, r2, gamma, A, q, m, x)
+        z = np.exp(x)
+        _csr.normalise(z, A, zs, pi_f[:, t, :])
+        np.add(m, np.log(zs), out=V_f[:, t, :])
+        if Q_f is not None:
+            Q_f[:, t, :] = q
+        v_next = V_f[:, t, :]
 
 
 def hard_vi(mdp: TabularMDP, reward: np.ndarray | None = None) -> SoftVI:
@@ -273,6 +300,14 @@ def occupancy(
     d = np.broadcast_to(mdp.start if start is None else np.asarray(start, float), (*batch, S)).copy()
     ops = transition_ops(mdp)  # ops.push(X)[..., s2] = sum_{s,a} X[..., s*A + a] P[s, a, s2]
     rho_sa = np.zeros((*batch, S, A))
+    if _COMPILED and ops.sparse and rho_sa.size:  # compiled, the same bits (._csr_kernels)
+        nb = rho_sa.size // (S * A)
+        T = 1 if stationary else H
+        pi_f = np.ascontiguousarray(pi).reshape(nb, T, S * A)
+        rho_f = rho_sa.reshape(nb, S * A)
+        _csr.occupancy_csr(ops.PT.indptr, ops.PT.indices, ops.PT.data, pi_f, bool(stationary),
+                           d.reshape(nb, S), float(mdp.gamma), H, rho_f)
+        return Occupancy(state=rho_sa.sum(axis=-1), state_action=rho_sa)
     g = 1.0
     with _one_blas_thread():
         for t in range(H):

@@ -222,7 +222,9 @@ def test_sigma0_learns_frozen_lake_5x5() -> None:
     mdp = envs.make("frozen_lake", 0, size=5)
     res = db.train_batch(mdp, sigmas=[0.0] * 4, seeds=[0, 1, 2, 3], **SHORT)
     norm = np.array([r.diagnostics["normalised_return"] for r in res])
-    assert np.sum(norm > 0.8) >= 3, norm
+    # The training run depends on the CPU's torch / MKL kernels (an AVX512 host trains other nets than an
+    # AVX2 one), so this checks learning (0 = the uniform policy, 1 = optimal) on the four seeds together.
+    assert norm.mean() > 0.7 and norm.min() > 0.5, norm
     for r in res:
         assert r.policy.shape == (25, 4) and np.all(r.policy.sum(1) == 1.0)
         assert r.curve.shape == (10, 2) and r.curve[-1, 0] == SHORT["total_timesteps"]

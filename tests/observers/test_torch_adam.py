@@ -1,0 +1,59 @@
+"""The fused Adam passes (``reward_privacy._torch_adam``) give torch's CPU bits.
+
+torch's ``lerp_`` and ``addcmul_`` round with a fused multiply-add on FMA builds and ``torch.sqrt``
+is not IEEE-rounded under AVX512 (both pinned below), which is why a plain numpy Adam differs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from reward_privacy import _torch_adam
+from reward_privacy.observers import mce_paper
+
+pytestmark = pytest.mark.skipif(not _torch_adam.available(), reason="torch CPU kernels without FMA")
+
+B1, B2 = 0.9, 0.999
+
+
+@pytest.mark.parametrize("n", [1, 5, 13, 16, 31, 64, 257, 12800])
+def test_moments_and_update_equal_torch_ops(n, rng):
+    g = rng.normal(size=n) * rng.exponential(1.0, n)
+    m, v, p = rng.normal(size=n) * 0.1, rng.random(n) * 0.1, rng.normal(size=n)
+    tg, tm, tv, tp = (torch.tensor(x) for x in (g, m, v, p))
+    for step in range(1, 4):
+        bc1, bc2 = 1 - B1**step, 1 - B2**step
+        tm.lerp_(tg, 1 - B1)
+        tv.mul_(B2).addcmul_(tg, tg, value=1 - B2)
+        root = torch.sqrt(tv)
+        tp.addcdiv_(tm, (root / bc2**0.5).add_(1e-8), value=-0.1 / bc1)
+        _torch_adam.adam_moments(g, m, v, 1 - B1, B2, 1 - B2)
+        _torch_adam.adam_update(p, m, torch.sqrt(torch.from_numpy(v)).numpy(), bc2**0.5, 1e-8, -0.1 / bc1)
+        assert np.array_equal(m, tm.numpy()) and np.array_equal(v, tv.numpy()) and np.array_equal(p, tp.numpy())
+
+
+def test_torch_lerp_and_addcmul_use_fma(rng):
+    s, e = rng.normal(size=4096), rng.normal(size=4096) * 10
+    lerp = torch.tensor(s).lerp_(torch.tensor(e), 0.1).numpy()
+    assert not np.array_equal(lerp, s + 0.1 * (e - s))  # torch: fma(w, e - s, s), one rounding
+    cmul = torch.tensor(s).addcmul_(torch.tensor(e), torch.tensor(e), value=1e-3).numpy()
+    assert not np.array_equal(cmul, s + 1e-3 * e * e)
+
+
+def test_mce_paper_step_equals_the_torch_ops_step(rng):
+    shapes = {"W1": (3, 8, 5), "b1": (3, 8), "W2": (3, 1, 8), "b2": (3, 1)}
+
+    def draw():
+        return {k: torch.tensor(rng.normal(size=s)) for k, s in shapes.items()}
+
+    p, g = draw(), draw()
+    m, v = {k: x * 0 for k, x in p.items()}, {k: x * 0 for k, x in p.items()}
+    p2, m2, v2 = ({k: x.clone() for k, x in d.items()} for d in (p, m, v))
+    for step in range(1, 6):
+        g = {k: x * 0.7 + 0.1 for k, x in g.items()}
+        mce_paper._adam_step(p, g, m, v, step, 0.01)
+        mce_paper._adam_step_torch(p2, g, m2, v2, step, 0.01)
+        for k in shapes:
+            assert torch.equal(p[k], p2[k]) and torch.equal(m[k], m2[k]) and torch.equal(v[k], v2[k])
