@@ -2,7 +2,7 @@
 
 ``command(script)`` is the invocation as run from the repository root with the Makefile's virtual
 environment (``.venv/bin/python benchmarks/bench_x.py`` plus the arguments given);
-``write_json(path, obj, script)`` adds it as the top-level ``"command"`` and writes the file atomically
+``write_json(path, obj, script)`` adds it as the top-level ``"command"`` (and the machine as ``"host"``) and writes the file atomically
 (a temporary file in the same folder, then a rename), so a killed benchmark never leaves half a file.
 Not a benchmark itself: ``make bench`` runs ``benchmarks/bench_*.py`` only.
 """
@@ -46,11 +46,15 @@ def write_json(
     path: str | os.PathLike, obj: dict[str, Any], script: str | os.PathLike, *, argv: Sequence[str] | None = None,
     **dumps: Any,
 ) -> str:
-    """Write ``obj`` with ``"command"`` set to :func:`command` as JSON, atomically; returns the command.
+    """Write ``obj`` with ``"command"`` set to :func:`command` and ``"host"`` (the machine the numbers came
+    from, ``reward_privacy.run_provenance.host_info``; unless ``obj`` has one) as JSON, atomically; returns
+    the command.
 
     ``dumps`` go to ``json.dumps`` (default: ``indent=2, sort_keys=True``).
     """
+    from reward_privacy.run_provenance import host_info
+
     cmd = command(script, argv)
-    text = json.dumps({**obj, "command": cmd}, **{"indent": 2, "sort_keys": True, **dumps}) + "\n"
+    text = json.dumps({"host": host_info(), **obj, "command": cmd}, **{"indent": 2, "sort_keys": True, **dumps}) + "\n"
     write_text(path, text)
     return cmd

@@ -85,7 +85,11 @@ def test_results_helper_adds_the_command_and_replaces_atomically(tmp_path: Path,
     out.write_text("old")
     cmd = _results.write_json(out, {"a": 1}, BENCH / "bench_core.py", argv=["--repeats", "2 words"])
     assert cmd == ".venv/bin/python benchmarks/bench_core.py --repeats '2 words'"
-    assert json.loads(out.read_text()) == {"a": 1, "command": cmd}
+    from reward_privacy.run_provenance import host_info
+
+    assert json.loads(out.read_text()) == {"a": 1, "command": cmd, "host": host_info()}
+    _results.write_json(out, {"a": 1, "host": "given"}, BENCH / "bench_core.py", argv=[])
+    assert json.loads(out.read_text())["host"] == "given"  # a host the benchmark recorded itself wins
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.json"]  # no temporary file left behind
     monkeypatch.setattr(sys, "argv", ["benchmarks/bench_w1.py", "5"])
     assert _results.command(BENCH / "bench_w1.py") == ".venv/bin/python benchmarks/bench_w1.py 5"

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["RunProvenance", "collect", "git", "group_table", "job_table", "provenance_markdown"]
+__all__ = ["RunProvenance", "collect", "git", "group_table", "host_info", "job_table", "provenance_markdown"]
 
 
 def git(*args: str, cwd: str | Path) -> str:
@@ -24,6 +24,51 @@ def git(*args: str, cwd: str | Path) -> str:
         return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+
+
+def host_info() -> dict[str, Any]:
+    """The machine a run's numbers came from: CPU model, logical CPUs, the SIMD level torch's and numpy's
+    kernels dispatch to, and the BLAS numpy uses.
+
+    The floating-point results depend on it: torch's AVX512 kernels round some operations (``sqrt``,
+    reductions) unlike its AVX2 ones, and MKL and OpenBLAS pick code paths per CPU, so the committed
+    tables reproduce bit for bit on a machine with the same dispatch and within their tests' tolerances
+    elsewhere."""
+    import os
+    import platform
+
+    import numpy as np
+
+    model = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        model = platform.processor() or "unknown"
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+        simd = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
+    except ImportError:  # a numpy without the private table
+        simd = []
+    try:
+        import torch
+
+        capability = torch.backends.cpu.get_cpu_capability()
+    except ImportError:
+        capability = "no torch"
+    blas = "unknown"
+    try:
+        from threadpoolctl import threadpool_info
+
+        blas = ", ".join(sorted({f"{i.get('internal_api')} {i.get('architecture', '')}".strip()
+                                 for i in threadpool_info() if i.get("user_api") == "blas"})) or "unknown"
+    except ImportError:
+        pass
+    return {"cpu_model": model, "logical_cpus": os.cpu_count(), "torch_cpu_capability": capability,
+            "numpy_simd": simd[-1] if simd else "baseline", "blas": blas}
 
 
 def job_table(root: Path):
@@ -64,8 +109,15 @@ def collect(repo: str | Path, benchmarks: str | Path) -> RunProvenance:
     return RunProvenance(commit, dirty, date, span, jobs, group_table(jobs))
 
 
-def provenance_markdown(title: str, p: RunProvenance, config_hash: str, cores: Any, config: Any) -> str:
-    """The provenance markdown: header lines, the per-group table and the config as YAML."""
+def _host_line(h: dict[str, Any]) -> str:
+    return (f"{h['cpu_model']}, {h['logical_cpus']} logical CPUs; torch kernels {h['torch_cpu_capability']}, "
+            f"numpy SIMD up to {h['numpy_simd']}, BLAS {h['blas']} (the bits of the results depend on these)")
+
+
+def provenance_markdown(title: str, p: RunProvenance, config_hash: str, cores: Any, config: Any,
+                        host: dict[str, Any] | None = None) -> str:
+    """The provenance markdown: header lines (``host`` from :func:`host_info`), the per-group table and
+    the config as YAML."""
     import yaml
 
     jobs, g, span = p.jobs, p.groups, p.span
@@ -75,7 +127,8 @@ def provenance_markdown(title: str, p: RunProvenance, config_hash: str, cores: A
              f"- date (UTC): {p.date}",
              f"- run wall time: {span:.0f} s ({span / 60:.1f} min), from the first job's start to this rule "
              f"(a cold run's elapsed time; {cores} cores requested by the caller's --cores)",
-             f"- summed job wall time: {jobs['s'].sum():.0f} s; summed job CPU time: {jobs['cpu_s'].sum():.0f} s", "",
+             f"- summed job wall time: {jobs['s'].sum():.0f} s; summed job CPU time: {jobs['cpu_s'].sum():.0f} s",
+             f"- host: {_host_line(host)}" if host else "- host: not recorded", "",
              "| rule group | jobs | summed wall (s) | summed CPU (s) | longest job (s) |", "|---|---|---|---|---|"]
     lines += [f"| {r.group} | {r.jobs} | {r.wall_s:.1f} | {r.cpu_s:.1f} | {r.max_job_s:.1f} |" for r in g.itertuples()]
     lines += ["", "## Config", "", "```yaml", yaml.safe_dump(config, sort_keys=True).rstrip(), "```", ""]

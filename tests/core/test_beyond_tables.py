@@ -11,7 +11,7 @@ import pytest
 from scipy import stats as st
 
 from reward_privacy import beyond, experiments
-from reward_privacy.run_provenance import collect, group_table, job_table, provenance_markdown
+from reward_privacy.run_provenance import collect, group_table, host_info, job_table, provenance_markdown
 
 
 # ------------------------------------------------------------------ histogram
@@ -146,7 +146,11 @@ def test_provenance_from_benchmark_files(tmp_path):
     assert 0 <= time.time() - os.path.getmtime(root / "a" / "job0.tsv") <= p.span + 1
     md = provenance_markdown("# T", p, "abc", 2, {"k": 1})
     assert md.startswith("# T\n") and "| a | 2 | 5.0 | 4.0 | 3.0 |" in md and "summed job wall time: 6 s" in md
-    assert "k: 1" in md
+    assert "k: 1" in md and "- host: not recorded" in md
+    host = host_info()
+    assert host["logical_cpus"] >= 1 and host["torch_cpu_capability"] in ("DEFAULT", "AVX2", "AVX512", "ZVECTOR", "VSX")
+    md = provenance_markdown("# T", p, "abc", 2, {"k": 1}, host)
+    assert f"- host: {host['cpu_model']}, {host['logical_cpus']} logical CPUs; torch kernels {host['torch_cpu_capability']}" in md
 
 
 def _pair_runs(mm_pearson, meir_pearson, fracs=(0.25, 0.5)):

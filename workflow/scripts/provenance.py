@@ -11,7 +11,7 @@ from pathlib import Path
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821
 
 from reward_privacy.io_utils import write_json, write_text  # noqa: E402
-from reward_privacy.run_provenance import collect, provenance_markdown  # noqa: E402
+from reward_privacy.run_provenance import collect, host_info, provenance_markdown  # noqa: E402
 
 
 def main(sm) -> None:
@@ -19,8 +19,9 @@ def main(sm) -> None:
     p = collect(repo, "results/benchmarks")
     jobs, g = p.jobs, p.groups
     cfg = sm.params.cfg
+    host = host_info()
     write_text(sm.output[0], provenance_markdown("# Provenance of paper_tables/ and figures/", p,
-                                                 cfg["config_hash"], cfg["cores"], cfg["config"]))
+                                                 cfg["config_hash"], cfg["cores"], cfg["config"], host))
     write_json(sm.output[1], {
         "command": "make reproduce",  # the paper profile, cold (rm -rf results first) for the wall time
         "total_wall_s": round(p.span, 1),
@@ -31,6 +32,7 @@ def main(sm) -> None:
         "commit": p.commit,
         "config_hash": cfg["config_hash"],
         "date_utc": p.date,
+        "host": host,
         "groups": {r.group: {"jobs": int(r.jobs), "wall_s": round(float(r.wall_s), 2), "cpu_s": round(float(r.cpu_s), 2),
                              "max_job_s": round(float(r.max_job_s), 2)} for r in g.itertuples()},
     })
