@@ -29,6 +29,9 @@ FORBIDDEN = {
     "observers": {"planners", "baselines", "anti_rewards"} | TOP | TABLES,
     "baselines": {"planners", "observers"} | TOP | TABLES,
 }
+# the private compiled helpers sit below everything: they import no package module at all
+for _helper in ("_csr_kernels", "_torch_adam", "_w1_kernels"):
+    FORBIDDEN[_helper] = METHODS | TOP | TABLES | {"mdp", "solvers", "envs", "rollout", "gym", "task_rollout"}
 
 
 def _imported(path: Path) -> set[str]:

@@ -1,4 +1,4 @@
-"""torch's CPU Adam arithmetic, fused into two compiled passes with the same bits.
+"""torch's CPU Adam arithmetic, fused into two compiled passes with the same bits (the W-1 trainer's Adam).
 
 ``torch.optim.Adam``'s single-tensor update (no weight decay, not amsgrad) is, per entry,
 ``m <- lerp(m, g, 1 - beta1)``, ``v <- v * beta2 + (1 - beta2) * g * g``,

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from . import solvers
+from . import _w1_kernels, solvers
 from .mdp import TabularMDP
 
 __all__ = [
@@ -344,14 +344,11 @@ class _SNLinear:
                 np.multiply(self.gy, self.W_sn, out=gx)
             else:
                 torch.mm(self.t_gy, self.t_W_sn, out=t_gx)
-        tmp = self.tmp
-        np.divide(self.W_sn, self.sigma, out=tmp)
-        np.multiply(tmp, self.G, out=tmp)
+        _w1_kernels.sn_weighted_g(self.W_sn, self.sigma, self.G, self.tmp)  # (W_sn / sigma) * G
         torch.sum(self.t_tmp, [0, 1], keepdim=True, out=self.t_sc3)
         g_sigma = -float(self.sc[3])  # sum(-a) == -sum(a) exactly
-        np.multiply((g_sigma * self.u)[:, None], self.v[None, :], out=tmp)  # ger(g_sigma u, v)
-        np.divide(self.G, self.sigma, out=self.gW)
-        self.gW += tmp
+        # gW = G / sigma + ger(g_sigma u, v)
+        _w1_kernels.sn_weight_grad(self.G, self.sigma, g_sigma, self.u, self.v, self.tmp, self.gW)
 
 
 @contextlib.contextmanager
@@ -473,12 +470,11 @@ def _w1_once(
                 # R = num / c, num = norm * y, c = clamp(||y||, min=1e-12), dL/dR = -d; autograd's
                 # formulas: dL/dc = sum(d * ((num / c) / c)), dL/dy = norm * (-d / c) + dL/dc * y / ||y||
                 c = max(n_y, 1e-12)
-                np.multiply(d, (norm * y0 / c) / c, out=c_buf)
+                _w1_kernels.loss_scale_terms(d, y0, norm, c, c_buf)  # d * ((norm * y / c) / c)
                 torch.sum(t_c_buf, [0], keepdim=True, out=t_gc)
                 g_n = float(sc[1]) if n_y >= 1e-12 else 0.0  # clamp's gradient
-                np.multiply(neg_d / c, norm, out=gy0)
-                if n_y != 0.0:  # (vector_norm's gradient is 0 at 0)
-                    gy0 += g_n * (y0 / n_y)
+                # gy = (-d / c) * norm + g_n * y / ||y|| (vector_norm's gradient is 0 at 0)
+                _w1_kernels.loss_grad(neg_d, y0, norm, c, g_n, n_y, gy0)
                 for k in range(n_layers - 1, -1, -1):
                     layers[k].backward(t_ins[k], gh[k], t_gh[k])
                     if k > 0:  # through the ReLU whose output is ins[k]: threshold_backward

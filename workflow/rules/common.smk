@@ -67,8 +67,8 @@ def src(rel):
 
 LIB_BASE = lib("mdp", "solvers", "_csr_kernels", "io_utils")
 LIB_ENVS = LIB_BASE + lib("envs")
-LIB_PLAN = LIB_ENVS + lib("planners", "anti_rewards", "_torch_adam")
-LIB_OBSERVE = LIB_ENVS + lib("observers", "_torch_adam", "metrics", "rollout")
+LIB_PLAN = LIB_ENVS + lib("planners", "anti_rewards", "_torch_adam", "_w1_kernels")
+LIB_OBSERVE = LIB_ENVS + lib("observers", "metrics", "rollout")
 LIB_DQFN = LIB_ENVS + lib("baselines", "rollout")
 LIB_COMPARE = LIB_PLAN + LIB_OBSERVE
 LIB_AGG = LIB_BASE + lib("stats")

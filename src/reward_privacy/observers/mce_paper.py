@@ -36,11 +36,11 @@ import torch
 
 from threadpoolctl import threadpool_limits
 
-from .. import _torch_adam
+from ._mce_kernel import LearnerOccupancy
+
 from ..mdp import TabularMDP
 from ..progress import bar
 from ..rollout import Trajectories
-from ._mce_kernel import LearnerOccupancy
 from .base import ObserverResult, check_occupancy, demo_occupancy
 
 __all__ = ["BatchFit", "DEFAULTS", "batch_independent", "fit_batch", "fit_batch_info", "fit_many", "init_params",
@@ -214,11 +214,11 @@ def _fast_cpu() -> Iterator[None]:
         torch.set_num_threads(threads)
 
 
-def _adam_step_torch(
+def _adam_step(
     p: dict[str, torch.Tensor], g: dict[str, torch.Tensor], m: dict[str, torch.Tensor], v: dict[str, torch.Tensor],
     step: int, lr: float,
 ) -> None:
-    """torch.optim.Adam's single-tensor update (betas 0.9/0.999, eps 1e-8), in place, all runs, as torch ops."""
+    """torch.optim.Adam's single-tensor update (betas 0.9/0.999, eps 1e-8), in place, all runs."""
     b1, b2 = ADAM_BETAS
     bc1 = 1.0 - b1**step
     bc2_sqrt = float(np.sqrt(1.0 - b2**step))
@@ -228,25 +228,6 @@ def _adam_step_torch(
         v[k].mul_(b2).addcmul_(g[k], g[k], value=1.0 - b2)
         denom = (v[k].sqrt() / bc2_sqrt).add_(ADAM_EPS)
         p[k].addcdiv_(m[k], denom, value=-step_size)
-
-
-def _adam_step(
-    p: dict[str, torch.Tensor], g: dict[str, torch.Tensor], m: dict[str, torch.Tensor], v: dict[str, torch.Tensor],
-    step: int, lr: float,
-) -> None:
-    """:func:`_adam_step_torch` with the same bits, fused into two compiled passes per tensor around
-    ``torch.sqrt`` (:mod:`reward_privacy._torch_adam`) where torch's kernels use FMA."""
-    if not _torch_adam.available():
-        _adam_step_torch(p, g, m, v, step, lr)
-        return
-    b1, b2 = ADAM_BETAS
-    bc1 = 1.0 - b1**step
-    bc2_sqrt = float(np.sqrt(1.0 - b2**step))
-    step_size = lr / bc1
-    flat = _torch_adam.flat
-    for k in PARAM_NAMES:
-        _torch_adam.adam_moments(flat(g[k]), flat(m[k]), flat(v[k]), 1.0 - b1, b2, 1.0 - b2)
-        _torch_adam.adam_update(flat(p[k]), flat(m[k]), flat(torch.sqrt(v[k])), bc2_sqrt, ADAM_EPS, -step_size)
 
 
 def _check_config(cfg: dict[str, Any]) -> None:

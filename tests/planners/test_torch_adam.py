@@ -11,7 +11,6 @@ import pytest
 import torch
 
 from reward_privacy import _torch_adam
-from reward_privacy.observers import mce_paper
 
 pytestmark = pytest.mark.skipif(not _torch_adam.available(), reason="torch CPU kernels without FMA")
 
@@ -40,20 +39,3 @@ def test_torch_lerp_and_addcmul_use_fma(rng):
     assert not np.array_equal(lerp, s + 0.1 * (e - s))  # torch: fma(w, e - s, s), one rounding
     cmul = torch.tensor(s).addcmul_(torch.tensor(e), torch.tensor(e), value=1e-3).numpy()
     assert not np.array_equal(cmul, s + 1e-3 * e * e)
-
-
-def test_mce_paper_step_equals_the_torch_ops_step(rng):
-    shapes = {"W1": (3, 8, 5), "b1": (3, 8), "W2": (3, 1, 8), "b2": (3, 1)}
-
-    def draw():
-        return {k: torch.tensor(rng.normal(size=s)) for k, s in shapes.items()}
-
-    p, g = draw(), draw()
-    m, v = {k: x * 0 for k, x in p.items()}, {k: x * 0 for k, x in p.items()}
-    p2, m2, v2 = ({k: x.clone() for k, x in d.items()} for d in (p, m, v))
-    for step in range(1, 6):
-        g = {k: x * 0.7 + 0.1 for k, x in g.items()}
-        mce_paper._adam_step(p, g, m, v, step, 0.01)
-        mce_paper._adam_step_torch(p2, g, m2, v2, step, 0.01)
-        for k in shapes:
-            assert torch.equal(p[k], p2[k]) and torch.equal(m[k], m2[k]) and torch.equal(v[k], v2[k])
