@@ -5,9 +5,12 @@ MEIR over the grid, on Random MDP seed 9, Frozen Lake 5x5 seed 0, Four Rooms 13x
 tau-KL anti-reward (n_iter 750) and Jensen-Shannon (n_iter 101). Targets: the grid under 1 s on the
 small environments and under 5 s on Four Rooms 13x13; the discounted LP under 50 ms at 169 x 4.
 
-Run: ``.venv/bin/python benchmarks/bench_planners.py [--env NAME ...] [--skip-finite-lp-large]``
+Run: ``.venv/bin/python benchmarks/bench_planners.py [--env NAME ...] [--finite-lp-large]``
 (``--env`` reruns some environments and keeps the others' rows from the existing JSON). On Four Rooms the
-primal-dual search is capped at ``--pd-cap-large`` evaluations per point (it converges slowly there).
+primal-dual search is capped at ``--pd-cap-large`` evaluations per point (it converges slowly there), and
+the finite-horizon LP (HiGHS on 169 x 4 x 500 variables) runs only with ``--finite-lp-large``: it ran
+over 14 minutes without finishing here, so ``make bench`` would not end; ``planners.exact`` is the
+exact MM solver there (``bench_exact_all.py``). ``--skip-finite-lp-large`` (the default) is kept.
 """
 
 from __future__ import annotations
@@ -84,7 +87,9 @@ def bench_env(name: str, seed: int, finite_lp: bool, pd_cap: int | None = None) 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--skip-finite-lp-large", action="store_true", help="no finite-horizon LP on Four Rooms")
+    ap.add_argument("--finite-lp-large", action="store_true",
+                    help="also the finite-horizon LP (HiGHS) on Four Rooms: unbounded time")
+    ap.add_argument("--skip-finite-lp-large", action="store_true", help="no finite-horizon LP on Four Rooms (the default)")
     ap.add_argument("--env", action="append", help="only these environments (default: all three)")
     ap.add_argument("--pd-cap-large", type=int, default=200, help="primal-dual evaluations cap on Four Rooms")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "planners.json"))
@@ -96,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
             rows.extend(r for r in prev if r["env"] == name)
             continue
         large = name.startswith("four")
-        rows.append(bench_env(name, seed, finite_lp=not (args.skip_finite_lp_large and large),
+        rows.append(bench_env(name, seed, finite_lp=not large or (args.finite_lp_large and not args.skip_finite_lp_large),
                               pd_cap=args.pd_cap_large if large else None))
         r = rows[-1]
         print(f"{name}: MEIR grid {r['meir_grid_s']:.3f}s, MM tau_kl grid {r['tau_kl']['bisection_grid_s']:.3f}s, "
