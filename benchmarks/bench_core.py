@@ -32,6 +32,7 @@ import scipy  # noqa: E402
 from _results import write_json  # noqa: E402  (benchmarks/_results.py)
 from reward_privacy import solvers  # noqa: E402
 from reward_privacy.mdp import TabularMDP  # noqa: E402
+from reward_privacy.run_provenance import cpu_model  # noqa: E402
 
 TARGET_S = 0.050
 OUT = Path(__file__).resolve().parent / "results" / "core.json"
@@ -99,14 +100,7 @@ def bench_case(mdp: TabularMDP, reward: np.ndarray, repeats: int, beta: float = 
 
 
 def machine_info() -> dict[str, object]:
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
     blas = "unknown"
     try:
         blas = np.__config__.CONFIG["Build Dependencies"]["blas"]["name"]

@@ -80,7 +80,6 @@ def occupancy_csr(indptr_T, indices_T, data_T, pi, stationary, start, gamma, H, 
     A = SA // S
     d = start.copy()
     sa = np.empty(SA)
-    g = 1.0
     for b in range(nb):
         g = 1.0
         for t in range(H):

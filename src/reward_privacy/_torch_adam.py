@@ -17,12 +17,11 @@ not IEEE-rounded on AVX512 (SLEEF), so the square root stays a torch call betwee
 from __future__ import annotations
 
 import numba
-import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-__all__ = ["adam_moments", "adam_update", "available", "flat", "fma"]
+__all__ = ["adam_moments", "adam_update", "available", "fma"]
 
 
 @intrinsic
@@ -61,8 +60,3 @@ def available() -> bool:
     import torch
 
     return torch.backends.cpu.get_cpu_capability() in ("AVX2", "AVX512")
-
-
-def flat(t) -> np.ndarray:
-    """The (n,) numpy view of a contiguous float64 torch tensor (no copy: in-place updates land)."""
-    return t.view(-1).numpy()

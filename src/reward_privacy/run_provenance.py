@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["RunProvenance", "collect", "git", "group_table", "host_info", "job_table", "provenance_markdown"]
+__all__ = ["RunProvenance", "collect", "cpu_model", "git", "group_table", "host_info", "job_table", "provenance_markdown"]
 
 
 def git(*args: str, cwd: str | Path) -> str:
@@ -24,6 +24,19 @@ def git(*args: str, cwd: str | Path) -> str:
         return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+
+
+def cpu_model() -> str:
+    """The CPU's model name (``/proc/cpuinfo``; ``platform.processor()`` elsewhere, or "unknown")."""
+    import platform
+
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
 
 
 def host_info() -> dict[str, Any]:
@@ -35,18 +48,9 @@ def host_info() -> dict[str, Any]:
     tables reproduce bit for bit on a machine with the same dispatch and within their tests' tolerances
     elsewhere."""
     import os
-    import platform
 
-    import numpy as np
 
-    model = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        model = platform.processor() or "unknown"
+    model = cpu_model()
     try:
         from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
 
