@@ -7,17 +7,20 @@ as their code does), the private policies at the 11 points (``planners.plan_grid
 (``mce_paper``, 1000 epochs cap) on each policy's true occupancy.
 
 Ours is the process CPU time of ``cell()`` after a warm-up call on the cell's first seed (imports and
-numba compilation excluded). The reference is the authors' published code, run on this machine
+numba compilation excluded), the fastest of ``--repeats`` calls (default 3; every call's time is
+recorded), as the reference is the fastest of the authors' runs: on a shared machine the same code's
+CPU time varies by up to 50% between runs. The reference is the authors' published code, run on this machine
 alternately with ours, one process at a time and one thread each, in CPU seconds (fastest of their
 runs): Random MDP MEIR 37.9, Random MDP tau-KL 60.1, Frozen Lake 5x5 W-1 linear 80.5, Four Rooms 9x9
 MEIR on seeds 11 and 15 only 633.1. Cells without a measured reference are timed and reported without a
 ratio. Goal: a CPU ratio of at least 20 in every measured cell.
 
-Run: ``.venv/bin/python benchmarks/bench_vs_reference.py`` -> ``benchmarks/results/vs_reference.json``.
+Run: ``.venv/bin/python benchmarks/bench_vs_reference.py [--repeats N]`` -> ``benchmarks/results/vs_reference.json``.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -73,29 +76,39 @@ def cell(env: str, algo: str, seeds=None) -> dict:
     return {"skipped_seeds": skipped, "mean_abs_pearson": float(np.mean(pearson)) if pearson else None}
 
 
-def timed(env: str, algo: str, seeds) -> dict:
-    """CPU seconds of one cell after a warm-up on its first seed, with the reference ratio if measured."""
+def timed(env: str, algo: str, seeds, repeats: int = 3) -> dict:
+    """CPU seconds of one cell after a warm-up on its first seed: the fastest of ``repeats`` calls (all
+    recorded), with the reference ratio if measured."""
     first = (SEEDS[env] if seeds is None else list(seeds))[:1]
     cell(env, algo, first)  # warm-up: numba caches, torch kernels
-    c0, w0 = time.process_time(), time.perf_counter()
-    out = cell(env, algo, None if seeds is None else list(seeds))
-    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    cpus, walls = [], []
+    for _ in range(repeats):
+        c0, w0 = time.process_time(), time.perf_counter()
+        out = cell(env, algo, None if seeds is None else list(seeds))
+        cpus.append(time.process_time() - c0)
+        walls.append(time.perf_counter() - w0)
+    cpu = min(cpus)
     ref = REFERENCE_CPU_S.get((env, algo, seeds))
     return {"env": env, "algorithm": algo, "seeds": list(SEEDS[env] if seeds is None else seeds),
-            "cpu_s": cpu, "wall_s": wall, "reference_cpu_s": ref, "cpu_ratio": None if ref is None else ref / cpu,
-            **out}
+            "cpu_s": cpu, "cpu_s_runs": cpus, "wall_s": walls[cpus.index(cpu)], "reference_cpu_s": ref,
+            "cpu_ratio": None if ref is None else ref / cpu, **out}
 
 
 def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3, help="timed calls per cell; the fastest is reported")
+    args = ap.parse_args()
+    if args.repeats < 1:
+        ap.error(f"--repeats: {args.repeats}; must be >= 1")
     torch.set_num_threads(1)
-    rows = [timed(env, algo, seeds) for env, algo, seeds in CELLS]
+    rows = [timed(env, algo, seeds, args.repeats) for env, algo, seeds in CELLS]
     for r in rows:
         ratio = "" if r["cpu_ratio"] is None else f"(authors {r['reference_cpu_s']} CPU-s, x{r['cpu_ratio']:.1f})"
         print(f"{r['env']:16s} {r['algorithm']:7s} {r['cpu_s']:7.2f} CPU-s {ratio}  |pearson| {r['mean_abs_pearson']}")
     measured = [r["cpu_ratio"] for r in rows if r["cpu_ratio"] is not None]
     out = {"cells": rows, "min_cpu_ratio": min(measured),
            "total_cpu_s": sum(r["cpu_s"] for r in rows),
-           "machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "threads": 1,
+           "repeats": args.repeats, "machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "threads": 1,
                        "torch": torch.__version__, "load_avg_at_end": os.getloadavg()}}
     write_json(OUT, out, __file__)
     print(f"min CPU ratio x{out['min_cpu_ratio']:.1f} -> {OUT}")

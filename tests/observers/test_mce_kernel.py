@@ -46,14 +46,14 @@ def test_polynomial_exp_and_log_match_numpy_to_a_few_ulp():
     rng = np.random.default_rng(0)
     x = -np.abs(rng.normal(scale=40.0, size=20000))
     x[:4] = [0.0, -1e-300, -707.9, -0.5 * np.log(2.0)]
-    got, ib = np.empty_like(x), np.empty(x.size, dtype=np.int64)
-    k._exp_nonpos(x, got, ib)
+    got = np.empty_like(x)
+    k._exp_nonpos(x, got)
     np.testing.assert_allclose(got, np.exp(x), rtol=4e-16, atol=0)
     under = np.array([-708.5, -745.0, -1e4, -np.inf])
-    k._exp_nonpos(under, out := np.empty(4), np.empty(4, dtype=np.int64))
+    k._exp_nonpos(under, out := np.empty(4))
     assert (out == 0.0).all()  # below 3.3e-308 the kernel returns 0 (numpy: subnormal or 0)
     z = np.concatenate([[1.0, np.sqrt(2.0), 2.0, 4.0, 15.0], 1.0 + 14.0 * rng.random(20000)])
-    k._log_1_to_a(z, lz := np.empty_like(z), np.empty(z.size, dtype=np.int64))
+    k._log_1_to_a(z, lz := np.empty_like(z))
     np.testing.assert_allclose(lz, np.log(z), rtol=0, atol=1e-15)
     assert lz[0] == 0.0
 

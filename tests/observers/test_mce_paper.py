@@ -162,6 +162,35 @@ def test_fit_many_fits_a_dense_mdp_one_batch_at_a_time() -> None:
         mce_paper.fit_many(mdp, occs, [[1]], max_iter=2)
 
 
+@pytest.mark.parametrize("env, seed", [("frozen_lake_5x5", 3), ("random_mdp", 9)])
+def test_fit_many_fits_a_repeated_batch_once(env: str, seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A batch equal to an earlier one (occupancies and seeds) is not trained again, on a batch-independent
+    grid world and on a dense P alike; every batch still gets the bits of its own call, as its own array;
+    a batch differing only in its seeds is trained."""
+    from reward_privacy import envs
+
+    mdp = envs.make(env, seed)
+    occ = np.stack([solvers.solve(mdp, inverse_temperature=b).state_occupancy for b in (0.5, 2.0)])
+    other = solvers.solve(mdp, inverse_temperature=1.0).state_occupancy[None, :]
+    occs, seeds = [occ, other, occ.copy(), occ], [[1, 2], [3], [1, 2], [1, 5]]
+    params = {"max_iter": 15}
+    alone = [mce_paper.fit_batch_info(mdp, o, s, **params) for o, s in zip(occs, seeds)]
+    trained = []
+    real = mce_paper.fit_batch_info
+
+    def counting(mdp_, o, s, **kw):
+        trained.append(len(s))
+        return real(mdp_, o, s, **kw)
+
+    monkeypatch.setattr(mce_paper, "fit_batch_info", counting)
+    many = mce_paper.fit_many(mdp, occs, seeds, **params)
+    assert sum(trained) == 5  # [1, 2], [3] and [1, 5]: the repeat of [1, 2] is not trained
+    for a, b in zip(alone, many, strict=True):
+        for field in ("rewards", "n_iter", "converged", "linf", "grad_norm"):
+            np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    assert not np.shares_memory(many[0].rewards, many[2].rewards)
+
+
 def test_torch_bmm_rounds_a_batch_of_one_differently_and_no_other() -> None:
     """Pins the torch behaviour fit_many works around: the reward net's forward pass gives every row the
     same bits in any batch of two or more runs, while a batch of one (bmm of a single matrix) rounds its

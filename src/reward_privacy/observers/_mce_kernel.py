@@ -17,9 +17,10 @@ Rooms 13x13 with B = 11, ``benchmarks/bench_observers.py``):
 - with K = 4 the policy is stored in action slabs (``pi[t, a, s, b]``) and the softmax of a step runs
   over whole (s, b) slabs (:func:`_softmax_slab`): with B = 11 runs a loop over b alone is too short
   for the vector units (1.2-1.3x faster than per-state loops, the same bits: ``test_mce_kernel_bits``);
-- ``exp`` and ``log`` are polynomials (:func:`_exp_nonpos`, :func:`_log_1_to_a`), one flat pass per
-  step, because libm's scalar calls stop vectorisation; both are within a few ulp of numpy on the ranges
-  used (``exp`` on ``x <= 0``, ``log`` on ``[1, A]``). The summation orders are those of the plain
+- ``exp`` and ``log`` are polynomials (:func:`_exp1`, :func:`_log1`, the exponent bits moved by LLVM
+  bitcasts), fused into the softmax's flat passes, because libm's scalar calls stop vectorisation
+  (fusing them, 8-13% faster than separate passes through int64 buffers); both are within a few ulp
+  of numpy on the ranges used (``exp`` on ``x <= 0``, ``log`` on ``[1, A]``). The summation orders are those of the plain
   recursion, so results differ from it only through those ulp (1.6e-13 on Four Rooms 13x13).
 
 A dense P (Random MDP, Cyber) takes :func:`_occupancy_kernel_dense`: the P products are BLAS matrix
@@ -31,6 +32,8 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from numba.core import types
+from numba.extending import intrinsic
 import scipy.linalg.cython_blas  # noqa: F401  (numba's np.dot calls it: loaded before any thread limit)
 import scipy.sparse as sp
 
@@ -57,45 +60,67 @@ def _exp_poly(f):  # pragma: no cover (compiled)
     return p
 
 
-@numba.njit(cache=CACHE, error_model="numpy")
-def _exp_nonpos(x, out, ibuf):  # pragma: no cover (compiled)
-    """``out[i] = exp(x[i])`` for ``x <= 0`` (1-D arrays, ``out`` may be ``x``; ``ibuf`` int64 scratch)."""
-    n_el = x.shape[0]
-    fbuf = ibuf.view(np.float64)
-    for i in range(n_el):
-        xi = x[i]
-        keep = xi >= EXP_MIN
-        xi = max(xi, EXP_MIN)
-        n = np.floor(xi * LOG2E + 0.5)
-        f = (xi - n * LN2_HI) - n * LN2_LO
-        out[i] = _exp_poly(f)
-        # the bits of 2.0 ** n (n >= -1022: a normal number), or of 0.0 where exp(x) < 3.3e-308
-        ibuf[i] = ((np.int64(n) + 1023) << 52) if keep else np.int64(0)
-    for i in range(n_el):
-        out[i] *= fbuf[i]
+@intrinsic
+def _as_f64(typingctx, x):  # pragma: no cover (compiled)
+    """The float64 with the bits of the int64 ``x`` (an LLVM bitcast: no memory round trip)."""
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], context.get_value_type(types.float64))
+
+    return types.float64(types.int64), codegen
 
 
-@numba.njit(cache=CACHE, error_model="numpy")
-def _log_1_to_a(z, out, ibuf):  # pragma: no cover (compiled)
-    """``out[i] = log(z[i])`` for finite ``z >= 1`` (1-D arrays; ``ibuf`` int64 scratch)."""
-    n_el = z.shape[0]
-    zbits = z.view(np.int64)
-    mbuf = ibuf.view(np.float64)
-    for i in range(n_el):
-        ibuf[i] = (zbits[i] & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000  # mantissa m in [1, 2)
+@intrinsic
+def _as_i64(typingctx, x):  # pragma: no cover (compiled)
+    """The int64 with the bits of the float64 ``x``."""
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], context.get_value_type(types.int64))
+
+    return types.int64(types.float64), codegen
+
+
+@numba.njit(cache=CACHE, error_model="numpy", inline="always")
+def _exp1(x):  # pragma: no cover (compiled)
+    """``exp(x)`` for ``x <= 0``: ``2**n * p(f)``, ``x = n ln2 + f``; 0 where ``exp(x) < 3.3e-308``."""
+    keep = x >= EXP_MIN
+    x = max(x, EXP_MIN)
+    n = np.floor(x * LOG2E + 0.5)
+    f = (x - n * LN2_HI) - n * LN2_LO
+    # 2.0 ** n from its bits (n >= -1022: a normal number), or 0.0
+    return _exp_poly(f) * _as_f64(((np.int64(n) + 1023) << 52) if keep else np.int64(0))
+
+
+@numba.njit(cache=CACHE, error_model="numpy", inline="always")
+def _log1(z):  # pragma: no cover (compiled)
+    """``log(z)`` for finite ``z >= 1``: ``e ln2 + log(m)``, ``z = 2**e m``, m in [1, 2) halved above sqrt 2."""
+    zb = _as_i64(z)
+    m = _as_f64((zb & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000)  # mantissa m in [1, 2)
+    e = np.float64((zb >> 52) - 1023)
+    big = m > SQRT2
+    m = m * 0.5 if big else m
+    e = e + 1.0 if big else e
+    u = (m - 1.0) / (m + 1.0)
+    u2 = u * u
     c = _LOG_C
-    for i in range(n_el):
-        e = np.float64((zbits[i] >> 52) - 1023)
-        m = mbuf[i]
-        big = m > SQRT2
-        m = m * 0.5 if big else m
-        e = e + 1.0 if big else e
-        u = (m - 1.0) / (m + 1.0)
-        u2 = u * u
-        p = c[0]
-        for j in range(1, len(c)):
-            p = p * u2 + c[j]
-        out[i] = e * LN2_HI + (e * LN2_LO + u * p)
+    p = c[0]
+    for j in range(1, len(c)):
+        p = p * u2 + c[j]
+    return e * LN2_HI + (e * LN2_LO + u * p)
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def _exp_nonpos(x, out):  # pragma: no cover (compiled)
+    """``out[i] = exp(x[i])`` for ``x <= 0`` (1-D arrays)."""
+    for i in range(x.shape[0]):
+        out[i] = _exp1(x[i])
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def _log_1_to_a(z, out):  # pragma: no cover (compiled)
+    """``out[i] = log(z[i])`` for finite ``z >= 1`` (1-D arrays)."""
+    for i in range(z.shape[0]):
+        out[i] = _log1(z[i])
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
@@ -108,8 +133,6 @@ def _occupancy_kernel(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # prag
     acc = np.empty(B)
     mx = np.empty((S, B))
     lz = np.empty(S * B)
-    ib = np.empty(S * A * B, dtype=np.int64)
-    ib_s = np.empty(S * B, dtype=np.int64)
     xs = np.empty((S, A, B))
     for t in range(H - 1, -1, -1):
         q = pi[t]  # (S, A, B): Q[t], then pi_t in place
@@ -133,7 +156,7 @@ def _occupancy_kernel(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # prag
             for a in range(A):
                 for b in range(B):
                     xs[s, a, b] = q[s, a, b] - mx[s, b]
-        _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B), ib)
+        _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B))
         zs = V.reshape(S * B)  # z[s, b] = sum_a e, then V[t] = max + log z
         for s in range(S):
             for b in range(B):
@@ -141,7 +164,7 @@ def _occupancy_kernel(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # prag
             for a in range(A):
                 for b in range(B):
                     zs[s * B + b] += q[s, a, b]
-        _log_1_to_a(zs, lz, ib_s)
+        _log_1_to_a(zs, lz)
         for s in range(S):
             for a in range(A):
                 for b in range(B):
@@ -179,9 +202,12 @@ def _occupancy_kernel(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # prag
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
-def _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn):  # pragma: no cover (compiled)
+def _softmax_step(q, xs, mxs, zs, lz, Vn):  # pragma: no cover (compiled)
     """One soft-VI step after ``Q[t]`` is in ``q`` (S, A, B): ``q <- pi_t`` in place and
-    ``Vn[s, b] <- logsumexp_a q`` for s < S (``xs``, ``mxs``, ``zs``, ``lz``, ``ib``, ``ib_s`` scratch)."""
+    ``Vn[s, b] <- logsumexp_a q`` for s < S (``xs``, ``mxs``, ``zs``, ``lz`` scratch).
+
+    exp and log run as flat passes over the whole step (per-state loops over B runs are too short for
+    the vector units)."""
     S, A, B = q.shape
     for s in range(S):
         for b in range(B):
@@ -193,7 +219,7 @@ def _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn):  # pragma: no cover (compil
             for b in range(B):
                 xs[s, a, b] = q[s, a, b] - mxs[s, b]
     # one vectorised pass per step (into another array: in place, the compiler's alias check fails)
-    _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B), ib)
+    _exp_nonpos(xs.reshape(S * A * B), q.reshape(S * A * B))
     for s in range(S):
         for b in range(B):
             zs[s, b] = 0.0
@@ -203,16 +229,17 @@ def _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn):  # pragma: no cover (compil
         for a in range(A):
             for b in range(B):
                 q[s, a, b] /= zs[s, b]
-    _log_1_to_a(zs.reshape(S * B), lz, ib_s)
+    _log_1_to_a(zs.reshape(S * B), lz)
     for s in range(S):
         for b in range(B):
             Vn[s, b] = mxs[s, b] + lz[s * B + b]
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
-def _softmax_slab(q, xs, mxs, zs, lz, ib, ib_s, Vn):  # pragma: no cover (compiled)
+def _softmax_slab(q, e, mxs, zs, Vn):  # pragma: no cover (compiled)
     """:func:`_softmax_step` on action slabs: ``q`` (A, n) holds ``Q[t]`` with ``n = S*B`` flat (s, b)
-    entries per action; ``q <- pi_t`` in place and ``Vn[i] <- logsumexp_a q[:, i]`` for i < n.
+    entries per action; ``q <- pi_t`` in place and ``Vn[i] <- logsumexp_a q[:, i]`` for i < n (``e``
+    (A, n), ``mxs``, ``zs`` (n,) scratch).
 
     The same operations on every entry, in the same order over a (so the same numbers), but each
     loop runs over all n entries of a slab instead of over the B runs of one state: the loops stay
@@ -225,19 +252,17 @@ def _softmax_slab(q, xs, mxs, zs, lz, ib, ib_s, Vn):  # pragma: no cover (compil
             mxs[i] = max(mxs[i], q[a, i])
     for a in range(A):
         for i in range(n):
-            xs[a, i] = q[a, i] - mxs[i]
-    _exp_nonpos(xs.reshape(A * n), q.reshape(A * n), ib)
+            e[a, i] = _exp1(q[a, i] - mxs[i])
     for i in range(n):
         zs[i] = 0.0
     for a in range(A):
         for i in range(n):
-            zs[i] += q[a, i]
+            zs[i] += e[a, i]
     for a in range(A):
         for i in range(n):
-            q[a, i] /= zs[i]
-    _log_1_to_a(zs, lz, ib_s)
+            q[a, i] = e[a, i] / zs[i]
     for i in range(n):
-        Vn[i] = mxs[i] + lz[i]
+        Vn[i] = mxs[i] + _log1(zs[i])
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
@@ -254,9 +279,6 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
     Vflat = Vn.reshape((S + 4) * B)
     zs = np.empty(n)
     mxs = np.empty(n)
-    lz = np.empty(n)
-    ib_s = np.empty(n, dtype=np.int64)
-    ib = np.empty(A * n, dtype=np.int64)
     xs = np.empty((A, n))
     for t in range(H - 1, -1, -1):
         q = pi[t]  # (A, S, B): Q[t], then pi_t in place
@@ -273,7 +295,7 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
                     for b in range(B):
                         acc = (((0.0 + p0 * Vn[j0, b]) + p1 * Vn[j1, b]) + p2 * Vn[j2, b]) + p3 * Vn[j3, b]
                         q[a, s, b] = r[s, b] + gamma * acc
-        _softmax_slab(q.reshape(A, n), xs, mxs, zs, lz, ib, ib_s, Vflat)
+        _softmax_slab(q.reshape(A, n), xs, mxs, zs, Vflat)
     d = np.empty((S, B))
     dn = np.empty((S + 4, B))  # rows S..S+3: the padding's sinks
     for s in range(S):
@@ -313,8 +335,6 @@ def _occupancy_kernel_dense(Pf, PfT, r, start, gamma, H, terms, A, pi, out):  # 
     zs = np.empty((S, B))
     mxs = np.empty((S, B))
     lz = np.empty(S * B)
-    ib_s = np.empty(S * B, dtype=np.int64)
-    ib = np.empty(S * A * B, dtype=np.int64)
     xs = np.empty((S, A, B))
     for t in range(H - 1, -1, -1):
         q = pi[t]  # (S, A, B)
@@ -327,7 +347,7 @@ def _occupancy_kernel_dense(Pf, PfT, r, start, gamma, H, terms, A, pi, out):  # 
                 row = s * A + a
                 for b in range(B):
                     q[s, a, b] = r[s, b] + gamma * pv[row, b]
-        _softmax_step(q, xs, mxs, zs, lz, ib, ib_s, Vn)
+        _softmax_step(q, xs, mxs, zs, lz, Vn)
     d = np.empty((S, B))
     x = np.empty((S * A, B))
     for s in range(S):

@@ -364,24 +364,50 @@ def _rows(fit: BatchFit, lo: int, hi: int) -> BatchFit:
                     fit.grad_norm[lo:hi])
 
 
+def _distinct_batches(occs: Sequence[np.ndarray], seeds: Sequence[Sequence[int]]) -> tuple[list[int], list[int]]:
+    """``(first, of)``: the indices of the first batch of each distinct (occupancies bit for bit, seeds)
+    pair, and for every batch j the position in ``first`` of the batch it repeats (or is)."""
+    first: list[int] = []
+    of: list[int] = []
+    seen: dict[tuple, int] = {}
+    for j, (o, sd) in enumerate(zip(occs, seeds)):
+        key = (o.shape, o.tobytes(), tuple(int(x) for x in sd))
+        if key not in seen:
+            seen[key] = len(first)
+            first.append(j)
+        of.append(seen[key])
+    return first, of
+
+
 def fit_many(mdp: TabularMDP, state_occupancies: Sequence[np.ndarray], seeds: Sequence[Sequence[int]],
              **params: Any) -> list[BatchFit]:
     """:func:`fit_batch_info` of several batches (``state_occupancies[j]`` (B_j, S), ``seeds[j]`` (B_j,))
     on one MDP with the same ``params``: trained as one batch where :func:`batch_independent` (the same
     bits as one call per batch, fewer kernel passes per run: about 1.4x faster on Four Rooms), else one
-    call per batch."""
+    call per batch. A batch equal to an earlier one (the same occupancies bit for bit and the same seeds,
+    e.g. IRL^max and IRL^random keeping the same cluster) is fitted once: the fit is a function of those
+    and ``params`` alone, so its result is that of its own call (a copy)."""
     occs = [np.atleast_2d(np.asarray(o, dtype=np.float64)) for o in state_occupancies]
     if len(seeds) != len(occs):
         raise ValueError(f"seeds: {len(seeds)} batches given for {len(occs)} occupancy batches; expected one each")
-    if len(occs) <= 1 or not batch_independent(mdp, **params):
-        return [fit_batch_info(mdp, o, sd, **params) for o, sd in zip(occs, seeds)]
     for j, (o, sd) in enumerate(zip(occs, seeds)):
         if len(sd) != o.shape[0]:
             raise ValueError(f"seeds[{j}]: {len(sd)} given for {o.shape[0]} occupancies; expected one seed per run")
-    labels = np.repeat(np.arange(len(occs)), [o.shape[0] for o in occs])
-    fit = fit_batch_info(mdp, np.concatenate(occs), [int(x) for sd in seeds for x in sd], groups=labels, **params)
-    ends = np.cumsum([0] + [o.shape[0] for o in occs])
-    return [_rows(fit, int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
+    first, of = _distinct_batches(occs, seeds)
+    u_occs, u_seeds = [occs[j] for j in first], [seeds[j] for j in first]
+    if len(u_occs) <= 1 or not batch_independent(mdp, **params):
+        fits = [fit_batch_info(mdp, o, sd, **params) for o, sd in zip(u_occs, u_seeds)]
+    else:
+        labels = np.repeat(np.arange(len(u_occs)), [o.shape[0] for o in u_occs])
+        fit = fit_batch_info(mdp, np.concatenate(u_occs), [int(x) for sd in u_seeds for x in sd], groups=labels,
+                             **params)
+        ends = np.cumsum([0] + [o.shape[0] for o in u_occs])
+        fits = [_rows(fit, int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
+    return [fits[k] if j == first[k] else _copy(fits[k]) for j, k in enumerate(of)]
+
+
+def _copy(fit: BatchFit) -> BatchFit:
+    return BatchFit(*(np.array(x, copy=True) for x in (fit.rewards, fit.n_iter, fit.converged, fit.linf, fit.grad_norm)))
 
 
 def fit_batch(mdp: TabularMDP, state_occupancies: np.ndarray, seeds: Sequence[int], **params: Any) -> np.ndarray:
