@@ -127,6 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     res: dict = {"timings_s": {}, "diagnostics": {}}
     if args.part != "all" and OUT.exists():
         res = json.loads(OUT.read_text())
+        for k in ("host", "host_speed"):  # recorded anew for this run
+            res.pop(k, None)
     if args.part in ("all", "iq"):
         bench_iq(res)
     if args.part in ("all", "dqfn"):

@@ -87,9 +87,14 @@ def test_results_helper_adds_the_command_and_replaces_atomically(tmp_path: Path,
     assert cmd == ".venv/bin/python benchmarks/bench_core.py --repeats '2 words'"
     from reward_privacy.run_provenance import host_info
 
-    assert json.loads(out.read_text()) == {"a": 1, "command": cmd, "host": host_info()}
-    _results.write_json(out, {"a": 1, "host": "given"}, BENCH / "bench_core.py", argv=[])
-    assert json.loads(out.read_text())["host"] == "given"  # a host the benchmark recorded itself wins
+    got = json.loads(out.read_text())
+    speed = got.pop("host_speed")
+    assert got == {"a": 1, "command": cmd, "host": host_info()}
+    assert sorted(speed) == ["blas", "elementwise", "python", "torch", "total"]
+    assert all(v > 0 for v in speed.values()) and speed["total"] == pytest.approx(sum(speed.values()) - speed["total"])
+    _results.write_json(out, {"a": 1, "host": "given", "host_speed": {"total": 1.0}}, BENCH / "bench_core.py", argv=[])
+    got = json.loads(out.read_text())
+    assert got["host"] == "given" and got["host_speed"] == {"total": 1.0}  # what the benchmark recorded wins
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.json"]  # no temporary file left behind
     monkeypatch.setattr(sys, "argv", ["benchmarks/bench_w1.py", "5"])
     assert _results.command(BENCH / "bench_w1.py") == ".venv/bin/python benchmarks/bench_w1.py 5"

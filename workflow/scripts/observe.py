@@ -159,8 +159,9 @@ def group_fits(members: list, mdp_path: str) -> dict:
         seeds = [[int(members[i]["seed"])] * o.shape[0] for (i, _), o in zip(batch, occs)]
         out.update(zip([i for i, _ in batch], mce_paper.fit_many(mdp, occs, seeds, **params)))
         how = "in one batch" if mce_paper.batch_independent(mdp, **params) else "one file at a time"
+        first, _ = mce_paper.distinct_batches(occs, seeds)
         print(f"[observe] mce_paper: {len(batch)} fits of the group, {sum(o.shape[0] for o in occs)} runs, "
-              f"fitted {how}", file=sys.stderr)
+              f"{len(first)} distinct ({sum(occs[j].shape[0] for j in first)} runs) fitted {how}", file=sys.stderr)
     return out
 
 

@@ -43,8 +43,8 @@ from ..progress import bar
 from ..rollout import Trajectories
 from .base import ObserverResult, check_occupancy, demo_occupancy
 
-__all__ = ["BatchFit", "DEFAULTS", "batch_independent", "fit_batch", "fit_batch_info", "fit_many", "init_params",
-           "observe", "torch_soft_occupancy"]
+__all__ = ["BatchFit", "DEFAULTS", "batch_independent", "distinct_batches", "fit_batch", "fit_batch_info", "fit_many",
+           "init_params", "observe", "torch_soft_occupancy"]
 
 DTYPE = torch.float64
 DEFAULTS: dict[str, Any] = {
@@ -364,7 +364,7 @@ def _rows(fit: BatchFit, lo: int, hi: int) -> BatchFit:
                     fit.grad_norm[lo:hi])
 
 
-def _distinct_batches(occs: Sequence[np.ndarray], seeds: Sequence[Sequence[int]]) -> tuple[list[int], list[int]]:
+def distinct_batches(occs: Sequence[np.ndarray], seeds: Sequence[Sequence[int]]) -> tuple[list[int], list[int]]:
     """``(first, of)``: the indices of the first batch of each distinct (occupancies bit for bit, seeds)
     pair, and for every batch j the position in ``first`` of the batch it repeats (or is)."""
     first: list[int] = []
@@ -393,7 +393,7 @@ def fit_many(mdp: TabularMDP, state_occupancies: Sequence[np.ndarray], seeds: Se
     for j, (o, sd) in enumerate(zip(occs, seeds)):
         if len(sd) != o.shape[0]:
             raise ValueError(f"seeds[{j}]: {len(sd)} given for {o.shape[0]} occupancies; expected one seed per run")
-    first, of = _distinct_batches(occs, seeds)
+    first, of = distinct_batches(occs, seeds)
     u_occs, u_seeds = [occs[j] for j in first], [seeds[j] for j in first]
     if len(u_occs) <= 1 or not batch_independent(mdp, **params):
         fits = [fit_batch_info(mdp, o, sd, **params) for o, sd in zip(u_occs, u_seeds)]
