@@ -9,7 +9,9 @@ temporary file in the same folder, then a rename), so a killed benchmark never l
 ``host_speed()`` times a fixed workload that uses none of this library (NumPy BLAS and elementwise,
 torch batched products, plain Python; one thread, CPU seconds, fastest of 3). The same code's CPU time
 varies by up to 2x between days on a shared virtual machine; two results files' times are comparable
-only as far as their ``host_speed`` agree. ``python benchmarks/_results.py`` prints it.
+only as far as their ``host_speed`` agree. It is an indication, not a calibration: on one machine its
+parts themselves moved by up to 1.7x within minutes (the plain-Python part most).
+``python benchmarks/_results.py`` prints it.
 Not a benchmark itself: ``make bench`` runs ``benchmarks/bench_*.py`` only.
 """
 
@@ -39,7 +41,7 @@ def command(script: str | os.PathLike, argv: Sequence[str] | None = None) -> str
 def host_speed(repeats: int = 3) -> dict[str, float]:
     """CPU seconds (fastest of ``repeats``) of four fixed pieces of work, one thread each: ``blas`` 200
     products of 200 x 200 float64 matrices (NumPy's BLAS), ``elementwise`` 10 passes of exp and log over
-    10^6 float64 (NumPy), ``torch`` 100 batched float64 products (11, 81, 50) x (11, 50, 256), ``python``
+    10^6 float64 in [1, 2] (NumPy), ``torch`` 100 batched float64 products (11, 81, 50) x (11, 50, 256), ``python``
     3 x 10^6 iterations of a plain loop; ``total`` their sum. Larger means a slower host."""
     import time
 
@@ -48,22 +50,25 @@ def host_speed(repeats: int = 3) -> dict[str, float]:
     from threadpoolctl import threadpool_limits
 
     rng = np.random.default_rng(0)
-    M = rng.normal(size=(200, 200))
-    x = rng.uniform(1.0, 2.0, 10**6)
+    M, C = rng.normal(size=(200, 200)), np.empty((200, 200))
+    x, y = rng.uniform(1.0, 2.0, 10**6), np.empty(10**6)
     a = torch.from_numpy(rng.normal(size=(11, 81, 50)))
     b = torch.from_numpy(rng.normal(size=(11, 50, 256)))
+    c = torch.empty((11, 81, 256), dtype=torch.float64)
 
+    # every output is preallocated: a fresh process's page faults would otherwise be timed too
     def blas() -> None:
         for _ in range(200):
-            M @ M
+            np.matmul(M, M, out=C)
 
     def elementwise() -> None:
         for _ in range(10):
-            np.log(np.exp(-x))
+            np.exp(x, out=y)
+            np.log(y, out=y)
 
     def torch_bmm() -> None:
         for _ in range(100):
-            torch.bmm(a, b)
+            torch.bmm(a, b, out=c)
 
     def python() -> None:
         t = 0

@@ -33,7 +33,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from _results import write_json  # noqa: E402  (benchmarks/_results.py)
+from _results import host_speed, write_json  # noqa: E402  (benchmarks/_results.py)
 from reward_privacy import anti_rewards, envs, planners  # noqa: E402
 from reward_privacy.observers import mce_paper  # noqa: E402
 
@@ -101,6 +101,7 @@ def main() -> int:
     if args.repeats < 1:
         ap.error(f"--repeats: {args.repeats}; must be >= 1")
     torch.set_num_threads(1)
+    speed_at_start = host_speed()  # write_json records it again at the end
     rows = [timed(env, algo, seeds, args.repeats) for env, algo, seeds in CELLS]
     for r in rows:
         ratio = "" if r["cpu_ratio"] is None else f"(authors {r['reference_cpu_s']} CPU-s, x{r['cpu_ratio']:.1f})"
@@ -108,7 +109,7 @@ def main() -> int:
     measured = [r["cpu_ratio"] for r in rows if r["cpu_ratio"] is not None]
     out = {"cells": rows, "min_cpu_ratio": min(measured),
            "total_cpu_s": sum(r["cpu_s"] for r in rows),
-           "repeats": args.repeats, "machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "threads": 1,
+           "repeats": args.repeats, "host_speed_at_start": speed_at_start, "machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "threads": 1,
                        "torch": torch.__version__, "load_avg_at_end": os.getloadavg()}}
     write_json(OUT, out, __file__)
     print(f"min CPU ratio x{out['min_cpu_ratio']:.1f} -> {OUT}")
