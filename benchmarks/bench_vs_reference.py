@@ -9,9 +9,10 @@ as their code does), the private policies at the 11 points (``planners.plan_grid
 Ours is the process CPU time of ``cell()`` after a warm-up call on the cell's first seed (imports and
 numba compilation excluded), the fastest of ``--repeats`` calls (default 3; every call's time is
 recorded), as the reference is the fastest of the authors' runs: on a shared machine the same code's
-CPU time varies by up to 50% between runs. The reference is the authors' published code, run on this machine
-alternately with ours, one process at a time and one thread each, in CPU seconds (fastest of their
-runs): Random MDP MEIR 37.9, Random MDP tau-KL 60.1, Frozen Lake 5x5 W-1 linear 80.5, Four Rooms 9x9
+CPU time varies by up to 50% between runs and 2x between days, so the file records ``host_speed`` at
+the start and at the end (``benchmarks/_results.py``). The reference is the authors' published code,
+run on this project's machine alternately with ours, one process at a time and one thread each, in CPU
+seconds (fastest of their runs; that day's host speed was not recorded): Random MDP MEIR 37.9, Random MDP tau-KL 60.1, Frozen Lake 5x5 W-1 linear 80.5, Four Rooms 9x9
 MEIR on seeds 11 and 15 only 633.1. Cells without a measured reference are timed and reported without a
 ratio. Goal: a CPU ratio of at least 20 in every measured cell.
 
