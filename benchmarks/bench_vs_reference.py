@@ -7,8 +7,8 @@ as their code does), the private policies at the 11 points (``planners.plan_grid
 (``mce_paper``, 1000 epochs cap) on each policy's true occupancy.
 
 Ours is the process CPU time of ``cell()`` after a warm-up call on the cell's first seed (imports and
-numba compilation excluded), the fastest of ``--repeats`` calls (default 3; every call's time is
-recorded), as the reference is the fastest of the authors' runs: on a shared machine the same code's
+numba compilation excluded), the fastest of ``--repeats`` calls (default 3, taken round the cells;
+every call's time is recorded), as the reference is the fastest of the authors' runs: on a shared machine the same code's
 CPU time varies by up to 50% between runs and 2x between days, so the file records ``host_speed`` at
 the start and at the end (``benchmarks/_results.py``). The reference is the authors' published code,
 run on this project's machine alternately with ours, one process at a time and one thread each, in CPU
@@ -77,22 +77,30 @@ def cell(env: str, algo: str, seeds=None) -> dict:
     return {"skipped_seeds": skipped, "mean_abs_pearson": float(np.mean(pearson)) if pearson else None}
 
 
-def timed(env: str, algo: str, seeds, repeats: int = 3) -> dict:
-    """CPU seconds of one cell after a warm-up on its first seed: the fastest of ``repeats`` calls (all
-    recorded), with the reference ratio if measured."""
-    first = (SEEDS[env] if seeds is None else list(seeds))[:1]
-    cell(env, algo, first)  # warm-up: numba caches, torch kernels
-    cpus, walls = [], []
+def timed(cells, repeats: int = 3) -> list[dict]:
+    """CPU seconds of each cell ``(env, algo, seeds)`` after a warm-up on its first seed: the fastest of
+    ``repeats`` calls (all recorded), with the reference ratio if measured. The calls go round the cells
+    (all cells once, then again), so a slow spell of the host falls on one call of each cell, not on all
+    calls of one."""
+    for env, algo, seeds in cells:
+        cell(env, algo, (SEEDS[env] if seeds is None else list(seeds))[:1])  # warm-up: numba caches, torch
+    cpus = [[] for _ in cells]
+    walls = [[] for _ in cells]
+    outs = [None] * len(cells)
     for _ in range(repeats):
-        c0, w0 = time.process_time(), time.perf_counter()
-        out = cell(env, algo, None if seeds is None else list(seeds))
-        cpus.append(time.process_time() - c0)
-        walls.append(time.perf_counter() - w0)
-    cpu = min(cpus)
-    ref = REFERENCE_CPU_S.get((env, algo, seeds))
-    return {"env": env, "algorithm": algo, "seeds": list(SEEDS[env] if seeds is None else seeds),
-            "cpu_s": cpu, "cpu_s_runs": cpus, "wall_s": walls[cpus.index(cpu)], "reference_cpu_s": ref,
-            "cpu_ratio": None if ref is None else ref / cpu, **out}
+        for i, (env, algo, seeds) in enumerate(cells):
+            c0, w0 = time.process_time(), time.perf_counter()
+            outs[i] = cell(env, algo, None if seeds is None else list(seeds))
+            cpus[i].append(time.process_time() - c0)
+            walls[i].append(time.perf_counter() - w0)
+    rows = []
+    for (env, algo, seeds), c, w, out in zip(cells, cpus, walls, outs):
+        cpu = min(c)
+        ref = REFERENCE_CPU_S.get((env, algo, seeds))
+        rows.append({"env": env, "algorithm": algo, "seeds": list(SEEDS[env] if seeds is None else seeds),
+                     "cpu_s": cpu, "cpu_s_runs": c, "wall_s": w[c.index(cpu)], "reference_cpu_s": ref,
+                     "cpu_ratio": None if ref is None else ref / cpu, **out})
+    return rows
 
 
 def main() -> int:
@@ -103,7 +111,7 @@ def main() -> int:
         ap.error(f"--repeats: {args.repeats}; must be >= 1")
     torch.set_num_threads(1)
     speed_at_start = host_speed()  # write_json records it again at the end
-    rows = [timed(env, algo, seeds, args.repeats) for env, algo, seeds in CELLS]
+    rows = timed(CELLS, args.repeats)
     for r in rows:
         ratio = "" if r["cpu_ratio"] is None else f"(authors {r['reference_cpu_s']} CPU-s, x{r['cpu_ratio']:.1f})"
         print(f"{r['env']:16s} {r['algorithm']:7s} {r['cpu_s']:7.2f} CPU-s {ratio}  |pearson| {r['mean_abs_pearson']}")
