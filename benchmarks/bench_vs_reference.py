@@ -8,13 +8,14 @@ as their code does), the private policies at the 11 points (``planners.plan_grid
 
 Ours is the process CPU time of ``cell()`` after a warm-up call on the cell's first seed (imports and
 numba compilation excluded), the fastest of ``--repeats`` calls (default 3, taken round the cells;
-every call's time is recorded), as the reference is the fastest of the authors' runs: on a shared machine the same code's
-CPU time varies by up to 50% between runs and 2x between days, so the file records ``host_speed`` at
-the start and at the end (``benchmarks/_results.py``). The reference is the authors' published code,
-run on this project's machine alternately with ours, one process at a time and one thread each, in CPU
-seconds (fastest of their runs; that day's host speed was not recorded): Random MDP MEIR 37.9, Random MDP tau-KL 60.1, Frozen Lake 5x5 W-1 linear 80.5, Four Rooms 9x9
-MEIR on seeds 11 and 15 only 633.1. Cells without a measured reference are timed and reported without a
-ratio. Goal: a CPU ratio of at least 20 in every measured cell.
+every call's time is recorded), as the reference is the fastest of the authors' runs: on a shared
+machine the same code's CPU time varies by up to 50% between runs and 2x between days, so the file
+records ``host_speed`` at the start and at the end (``benchmarks/_results.py``). The reference is the
+authors' published code, run on this project's machine alternately with ours, one process at a time
+and one thread each, in CPU seconds (fastest of their runs; that day's host speed was not recorded):
+Random MDP MEIR 37.9, Random MDP tau-KL 60.1, Frozen Lake 5x5 W-1 linear 80.5, Four Rooms 9x9 MEIR on
+seeds 11 and 15 only 633.1. Cells without a measured reference are timed and reported without a ratio.
+Goal: a CPU ratio of at least 20 in every measured cell.
 
 Run: ``.venv/bin/python benchmarks/bench_vs_reference.py [--repeats N]`` -> ``benchmarks/results/vs_reference.json``.
 """
@@ -118,7 +119,8 @@ def main() -> int:
     measured = [r["cpu_ratio"] for r in rows if r["cpu_ratio"] is not None]
     out = {"cells": rows, "min_cpu_ratio": min(measured),
            "total_cpu_s": sum(r["cpu_s"] for r in rows),
-           "repeats": args.repeats, "host_speed_at_start": speed_at_start, "machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "threads": 1,
+           "repeats": args.repeats, "host_speed_at_start": speed_at_start,
+           "machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "threads": 1,
                        "torch": torch.__version__, "load_avg_at_end": os.getloadavg()}}
     write_json(OUT, out, __file__)
     print(f"min CPU ratio x{out['min_cpu_ratio']:.1f} -> {OUT}")

@@ -18,10 +18,11 @@ Rooms 13x13 with B = 11, ``benchmarks/bench_observers.py``):
   over whole (s, b) slabs (:func:`_softmax_slab`): with B = 11 runs a loop over b alone is too short
   for the vector units (1.2-1.3x faster than per-state loops, the same bits: ``test_mce_kernel_bits``);
 - ``exp`` and ``log`` are polynomials (:func:`_exp1`, :func:`_log1`, the exponent bits moved by LLVM
-  bitcasts), fused into the softmax's flat passes, because libm's scalar calls stop vectorisation
-  (fusing them, 8-13% faster than separate passes through int64 buffers); both are within a few ulp
-  of numpy on the ranges used (``exp`` on ``x <= 0``, ``log`` on ``[1, A]``). The summation orders are those of the plain
-  recursion, so results differ from it only through those ulp (1.6e-13 on Four Rooms 13x13).
+  bitcasts) in flat vectorised passes, because libm's scalar calls stop vectorisation; the slab
+  softmax fuses them into its own passes (8-13% faster than separate passes through int64 buffers).
+  Both are within a few ulp of numpy on the ranges used (``exp`` on ``x <= 0``, ``log`` on
+  ``[1, A]``). The summation orders are those of the plain recursion, so results differ from it only
+  through those ulp (1.6e-13 on Four Rooms 13x13).
 
 A dense P (Random MDP, Cyber) takes :func:`_occupancy_kernel_dense`: the P products are BLAS matrix
 products over all runs at once (1.6x faster than the torch recursion there).
@@ -32,10 +33,10 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba.core import types
-from numba.extending import intrinsic
 import scipy.linalg.cython_blas  # noqa: F401  (numba's np.dot calls it: loaded before any thread limit)
 import scipy.sparse as sp
+from numba.core import types
+from numba.extending import intrinsic
 
 CACHE = True
 DENSE_K = 16  # above this many successors per (s, a) the kernel uses BLAS products

@@ -407,7 +407,9 @@ def fit_many(mdp: TabularMDP, state_occupancies: Sequence[np.ndarray], seeds: Se
 
 
 def _copy(fit: BatchFit) -> BatchFit:
-    return BatchFit(*(np.array(x, copy=True) for x in (fit.rewards, fit.n_iter, fit.converged, fit.linf, fit.grad_norm)))
+    """A copy of ``fit`` sharing no memory with it."""
+    return dataclasses.replace(fit, **{f.name: np.array(getattr(fit, f.name), copy=True)
+                                       for f in dataclasses.fields(fit)})
 
 
 def fit_batch(mdp: TabularMDP, state_occupancies: np.ndarray, seeds: Sequence[int], **params: Any) -> np.ndarray:
