@@ -1,9 +1,17 @@
 # reward-privacy: regenerate every figure and table of the paper.
 #   snakemake --cores 2                                  (the paper profile)
 #   snakemake --cores 2 --configfile config/quick.yaml   (minutes)
+import sys
+from pathlib import Path
+
 from snakemake.utils import min_version
 
 min_version("9.0")
+
+sys.path.insert(0, str(Path(workflow.basedir) / "workflow"))
+import snakemake_timers  # noqa: E402
+
+snakemake_timers.install()  # one scheduler wake-up timer at a time (Snakemake's multiply: a spinning loop)
 
 
 configfile: "config/paper.yaml"

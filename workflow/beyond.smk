@@ -12,6 +12,11 @@ from snakemake.utils import min_version, validate
 
 min_version("9.0")
 
+sys.path.insert(0, workflow.basedir)
+import snakemake_timers  # noqa: E402
+
+snakemake_timers.install()  # one scheduler wake-up timer at a time (Snakemake's multiply: a spinning loop)
+
 
 configfile: "config/beyond.yaml"
 
