@@ -96,21 +96,41 @@ def group_table(jobs):
 
 
 class RunProvenance:
-    """What :func:`collect` gathers: commit, dirty, date (UTC), span (s), jobs and groups tables."""
+    """What :func:`collect` gathers: commit, dirty (count of changed or untracked files), dirty_other (those
+    of them outside the workbench's own outputs, sorted), date (UTC), span (s), jobs and groups tables."""
 
-    def __init__(self, commit: str, dirty: int, date: str, span: float, jobs: Any, groups: Any) -> None:
+    def __init__(self, commit: str, dirty: int, date: str, span: float, jobs: Any, groups: Any,
+                 dirty_other: tuple[str, ...] = ()) -> None:
         self.commit, self.dirty, self.date, self.span, self.jobs, self.groups = commit, dirty, date, span, jobs, groups
+        self.dirty_other = tuple(dirty_other)
 
 
-def collect(repo: str | Path, benchmarks: str | Path) -> RunProvenance:
-    """Read git state of ``repo`` and the benchmark files under ``benchmarks``."""
+def dirty_paths(status: str) -> list[str]:
+    """Paths of ``git status --porcelain`` output (a rename gives its new path)."""
+    # the status code (1-2 letters; a leading blank may have been stripped), then the path
+    return [line.split(maxsplit=1)[1].split(" -> ")[-1].strip('"') for line in status.splitlines() if line.strip()]
+
+
+def collect(repo: str | Path, benchmarks: str | Path, outputs: tuple[str, ...] = ()) -> RunProvenance:
+    """Read git state of ``repo`` and the benchmark files under ``benchmarks``. ``outputs``: path prefixes
+    (relative to ``repo``) that the run itself writes, such as ``"paper_tables/"``; changed files under them
+    do not count in ``dirty_other``, since the provenance rule runs after the tables and figures."""
     jobs = job_table(Path(benchmarks))
     now = time.time()
     span = float(now - jobs["start"].min()) if len(jobs) else 0.0
     commit = git("rev-parse", "HEAD", cwd=repo)
-    dirty = len([x for x in git("status", "--porcelain", cwd=repo).splitlines() if x])
+    status = git("status", "--porcelain", "--untracked-files=all", cwd=repo)
+    paths = [] if status == "unknown" else dirty_paths(status)
+    other = sorted(x for x in paths if not x.startswith(tuple(outputs)))
     date = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M")
-    return RunProvenance(commit, dirty, date, span, jobs, group_table(jobs))
+    return RunProvenance(commit, len(paths), date, span, jobs, group_table(jobs), tuple(other))
+
+
+def _dirty_line(p: RunProvenance) -> str:
+    if not p.dirty_other:
+        return f"dirty files: {p.dirty}, all of them written by this run"
+    shown = ", ".join(p.dirty_other[:5]) + (", ..." if len(p.dirty_other) > 5 else "")
+    return f"dirty files: {p.dirty}, of which {len(p.dirty_other)} not written by this run: {shown}"
 
 
 def _host_line(h: dict[str, Any]) -> str:
@@ -126,7 +146,7 @@ def provenance_markdown(title: str, p: RunProvenance, config_hash: str, cores: A
 
     jobs, g, span = p.jobs, p.groups, p.span
     lines = [title, "",
-             f"- commit: `{p.commit}` (dirty files: {p.dirty})",
+             f"- commit: `{p.commit}` ({_dirty_line(p)})",
              f"- config hash (sha256 of the validated config, sorted keys, first 16 hex): `{config_hash}`",
              f"- date (UTC): {p.date}",
              f"- run wall time: {span:.0f} s ({span / 60:.1f} min), from the first job's start to this rule "

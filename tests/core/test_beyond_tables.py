@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import subprocess
 import time
 
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 from scipy import stats as st
 
 from reward_privacy import beyond, experiments
-from reward_privacy.run_provenance import collect, group_table, host_info, job_table, provenance_markdown
+from reward_privacy.run_provenance import collect, dirty_paths, group_table, host_info, job_table, provenance_markdown
 
 
 # ------------------------------------------------------------------ histogram
@@ -151,6 +152,31 @@ def test_provenance_from_benchmark_files(tmp_path):
     assert host["logical_cpus"] >= 1 and host["torch_cpu_capability"] in ("DEFAULT", "AVX2", "AVX512", "ZVECTOR", "VSX")
     md = provenance_markdown("# T", p, "abc", 2, {"k": 1}, host)
     assert f"- host: {host['cpu_model']}, {host['logical_cpus']} logical CPUs; torch kernels {host['torch_cpu_capability']}" in md
+
+
+def test_provenance_counts_dirty_files_outside_the_run_outputs(tmp_path):
+    def git(*a):
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *a], cwd=tmp_path, check=True,
+                       capture_output=True)
+
+    (tmp_path / "paper_tables").mkdir()
+    (tmp_path / "src").mkdir()
+    (tmp_path / "paper_tables" / "t.md").write_text("a\n")
+    (tmp_path / "src" / "m.py").write_text("a\n")
+    git("init", "-q")
+    git("add", ".")
+    git("commit", "-qm", "c")
+    (tmp_path / "bench" / "g").mkdir(parents=True)
+    (tmp_path / "bench" / "g" / "j.tsv").write_text("s\th:m:s\tcpu_time\n1.0\t0:00:01\t1.0\n")
+    (tmp_path / "paper_tables" / "t.md").write_text("b\n")  # written by the run
+    p = collect(tmp_path, tmp_path / "bench", outputs=("paper_tables/", "bench/"))
+    assert p.dirty == 2 and p.dirty_other == ()  # the table and the untracked benchmark file
+    assert "dirty files: 2, all of them written by this run" in provenance_markdown("# T", p, "h", 2, {})
+    (tmp_path / "src" / "m.py").write_text("b\n")  # an edit the run did not make
+    p = collect(tmp_path, tmp_path / "bench", outputs=("paper_tables/", "bench/"))
+    assert p.dirty == 3 and p.dirty_other == ("src/m.py",)
+    assert "of which 1 not written by this run: src/m.py" in provenance_markdown("# T", p, "h", 2, {})
+    assert dirty_paths(' M a b.txt\nR  old -> new\n?? "q x"\n') == ["a b.txt", "new", "q x"]
 
 
 def _pair_runs(mm_pearson, meir_pearson, fracs=(0.25, 0.5)):

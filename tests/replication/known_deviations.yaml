@@ -7,6 +7,11 @@ table1_vs_dqfn-four_rooms-mm_tau-pearson:
     different sample of the same algorithm); DQFN''s return varies widely with seed and noise (Fig. 2), so the constraint
     point, and every row measured there, differs from the authors'' runs'
   status: argued
+table1_vs_dqfn-frozen_lake-dqfn-pearson:
+  reason: 'Table 1 is measured at E_min = E_dp of our own DQFN runs (batched SB3-DQN, its own random streams: a
+    different sample of the same algorithm); DQFN''s return varies widely with seed and noise (Fig. 2), so the constraint
+    point, and every row measured there, differs from the authors'' runs'
+  status: argued
 table1_vs_dqfn-frozen_lake-mm_rho-pearson:
   reason: 'Table 1 is measured at E_min = E_dp of our own DQFN runs (batched SB3-DQN, its own random streams: a
     different sample of the same algorithm); DQFN''s return varies widely with seed and noise (Fig. 2), so the constraint
@@ -73,7 +78,7 @@ table3_vs_meir-four_rooms_9x9-meir-epic:
     stat: mean
     text: our cell (meir, epic)
     tol: 0.0005
-    value: 0.5159
+    value: 0.5144
     where:
       algorithm: meir
       env: four_rooms_9x9
@@ -98,7 +103,7 @@ table3_vs_meir-four_rooms_9x9-meir-pearson:
     stat: mean
     text: our cell (meir, pearson)
     tol: 0.0005
-    value: 0.4246
+    value: 0.4264
     where:
       algorithm: meir
       env: four_rooms_9x9
@@ -123,7 +128,7 @@ table3_vs_meir-four_rooms_9x9-mm_tau_kl-pearson:
     stat: mean
     text: our cell (mm_tau_kl, pearson)
     tol: 0.0005
-    value: 0.1545
+    value: 0.1553
     where:
       algorithm: mm_tau_kl
       env: four_rooms_9x9
@@ -159,7 +164,7 @@ table3_vs_meir-random_mdp-mm_rho_w1-epic:
     stat: mean
     text: our |Pearson| interval, high end
     tol: 0.0005
-    value: 0.72
+    value: 0.7216
     where:
       algorithm: mm_rho_w1
       env: random_mdp
@@ -211,7 +216,7 @@ table3_vs_meir-random_mdp-mm_rho_w1-pearson:
     stat: mean
     text: our |Pearson| interval, high end
     tol: 0.0005
-    value: 0.72
+    value: 0.7216
     where:
       algorithm: mm_rho_w1
       env: random_mdp
@@ -291,7 +296,7 @@ table4_anti_rewards-random_mdp-w1_linear-epic:
     stat: mean
     text: our |Pearson| interval, high end
     tol: 0.0005
-    value: 0.72
+    value: 0.7216
     where:
       algorithm: w1_linear
       env: random_mdp
@@ -343,7 +348,7 @@ table4_anti_rewards-random_mdp-w1_linear-pearson:
     stat: mean
     text: our |Pearson| interval, high end
     tol: 0.0005
-    value: 0.72
+    value: 0.7216
     where:
       algorithm: w1_linear
       env: random_mdp

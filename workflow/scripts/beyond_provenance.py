@@ -8,9 +8,11 @@ from reward_privacy.io_utils import write_json, write_text  # noqa: E402
 from reward_privacy.run_provenance import collect, host_info, provenance_markdown  # noqa: E402
 
 
+OUTPUTS = ("paper_tables/", "figures/")  # tracked files the workbench writes
+
 def main(sm) -> None:
     repo = Path(sm.scriptdir).resolve().parents[1] if hasattr(sm, "scriptdir") else Path.cwd()
-    p = collect(repo, "results/beyond/benchmarks")
+    p = collect(repo, "results/beyond/benchmarks", outputs=OUTPUTS)
     cfg = sm.params.cfg
     host = host_info()
     write_text(sm.output[0], provenance_markdown("# Provenance of the beyond-the-paper tables and figure", p,

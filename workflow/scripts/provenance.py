@@ -14,9 +14,11 @@ from reward_privacy.io_utils import write_json, write_text  # noqa: E402
 from reward_privacy.run_provenance import collect, host_info, provenance_markdown  # noqa: E402
 
 
+OUTPUTS = ("paper_tables/", "figures/", "docs/reports/", "benchmarks/results/dag.json")  # tracked files the DAG writes
+
 def main(sm) -> None:
     repo = Path(sm.scriptdir).resolve().parents[1] if hasattr(sm, "scriptdir") else Path.cwd()
-    p = collect(repo, "results/benchmarks")
+    p = collect(repo, "results/benchmarks", outputs=OUTPUTS)
     jobs, g = p.jobs, p.groups
     cfg = sm.params.cfg
     host = host_info()
