@@ -11,7 +11,7 @@ min_version("9.0")
 sys.path.insert(0, str(Path(workflow.basedir) / "workflow"))
 import snakemake_timers  # noqa: E402
 
-snakemake_timers.install()  # one scheduler wake-up timer at a time (Snakemake's multiply: a spinning loop)
+snakemake_timers.install()  # one pending scheduler wake-up: Snakemake's own timers pile up and spin its loop
 
 
 configfile: "config/paper.yaml"

@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     res["machine"] = {"python": platform.python_version(), "torch": torch.__version__,
                       "cpu_count": os.cpu_count(), "threads": 1,
                       "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")}
-    res["note"] = ("Shared 2-core machine with other jobs running: timings are upper bounds. "
+    res["note"] = ("One process at a time on a 2-core machine; its speed varies (host_speed, at the end). "
                    "IQ-Learn: 4688 updates (the authors' count), batch 64, alpha 0.05, lr 1e-4, 64-64 MLP on rbf50. "
                    "DQFN: SB3 DQN, 2e5 steps, learning_starts 5e4, sigma 1.0. "
                    "dqfn_batch20: dqfn_batched.train_batch, the same algorithm and settings, 20 runs "

@@ -15,7 +15,7 @@ min_version("9.0")
 sys.path.insert(0, workflow.basedir)
 import snakemake_timers  # noqa: E402
 
-snakemake_timers.install()  # one scheduler wake-up timer at a time (Snakemake's multiply: a spinning loop)
+snakemake_timers.install()  # one pending scheduler wake-up: Snakemake's own timers pile up and spin its loop
 
 
 configfile: "config/beyond.yaml"

@@ -10,6 +10,7 @@ from reward_privacy.run_provenance import collect, host_info, provenance_markdow
 
 OUTPUTS = ("paper_tables/", "figures/")  # tracked files the workbench writes
 
+
 def main(sm) -> None:
     repo = Path(sm.scriptdir).resolve().parents[1] if hasattr(sm, "scriptdir") else Path.cwd()
     p = collect(repo, "results/beyond/benchmarks", outputs=OUTPUTS)

@@ -1,7 +1,9 @@
 """Rule plan: for each algorithm of one (env, seed), solve every constraint point at once (planners.plan_grid).
 
 The algorithms of a group run one after another in this process, each on its own freshly loaded MDP and
-reference quantities and its own ``default_rng(seed)``: the same work and outputs as a job of its own.
+reference quantities and its own ``default_rng(seed)``: the same outputs as a job of its own. The MM^mix
+algorithms of a group share the modes they have in common (mode i of a seed is the same for every
+n_modes > i; ``plan_grid``'s ``mode_cache``), so the 2- to 5-mode mixtures build 5 modes, not 14.
 
 A seed whose anti-reward fails the skip check (E- > E_hat, planners.SeedSkipped; which E- is the
 protocol switch ``kl_skip_check``) is not silent: the JSON marker records skipped=true and the reason, and
@@ -53,8 +55,9 @@ def plan_metrics(res, span: float, meta: dict) -> dict:
     return out
 
 
-def plan_one(member: dict, mdp_path: str, ref_path: str) -> None:
-    """Plan one algorithm of the group (``member``: env, seed, cfg and the npz / meta output paths)."""
+def plan_one(member: dict, mdp_path: str, ref_path: str, mode_cache: dict | None = None) -> None:
+    """Plan one algorithm of the group (``member``: env, seed, cfg and the npz / meta output paths;
+    ``mode_cache``: the MM^mix modes computed by the group so far, :func:`reward_privacy.planners.plan_grid`)."""
     cfg = member["cfg"]
     algo = cfg["algorithm"]
     seed = int(member["seed"])
@@ -97,6 +100,7 @@ def plan_one(member: dict, mdp_path: str, ref_path: str) -> None:
     if algo["planner"] == "mm_mix":
         kwargs["anti_reward"] = algo["anti_reward"]
         kwargs["anti_params"] = dict(algo.get("anti_reward_params", {}))
+        kwargs["mode_cache"] = mode_cache  # the group's MM^mix algorithms share their first modes
     elif anti is not None:
         kwargs["anti_reward"] = anti
     try:
@@ -125,8 +129,9 @@ def plan_one(member: dict, mdp_path: str, ref_path: str) -> None:
 
 
 def main(sm) -> None:
+    modes: dict = {}
     for member in sm.params.members:
-        plan_one(member, sm.input.mdp, sm.input.ref)
+        plan_one(member, sm.input.mdp, sm.input.ref, modes)
 
 
 main(snakemake)  # noqa: F821

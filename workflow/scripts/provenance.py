@@ -16,6 +16,7 @@ from reward_privacy.run_provenance import collect, host_info, provenance_markdow
 
 OUTPUTS = ("paper_tables/", "figures/", "docs/reports/", "benchmarks/results/dag.json")  # tracked files the DAG writes
 
+
 def main(sm) -> None:
     repo = Path(sm.scriptdir).resolve().parents[1] if hasattr(sm, "scriptdir") else Path.cwd()
     p = collect(repo, "results/benchmarks", outputs=OUTPUTS)

@@ -24,7 +24,7 @@ from . import mm as _mm
 from ._types import (METHODS, PLANNERS, SKIP_CHECKS, PlanResult, SeedSkipped, check_anti_reward, check_e_min,
                      checked_e_minus)
 from .meir import meir_grid
-from .mm_mix import mixture, mode_rngs
+from .mm_mix import cached, mixture, mode_key, mode_rngs
 from .mmbe import boltzmann
 from .reference import FRACTIONS, Reference, constraint_grid, reference
 
@@ -158,6 +158,7 @@ def plan_grid(
     enforce_constraint: bool = True,
     exact_gap: bool = True,
     skip_check: str = "pi_star",
+    mode_cache: dict | None = None,
 ) -> list[PlanResult]:
     """Plan ``planner`` (one of ``PLANNERS``) at every E_min of ``e_mins`` (1-D).
 
@@ -172,7 +173,10 @@ def plan_grid(
     MM / MMBE plan's diagnostics (:func:`add_exact_gap`; finite horizon); skip_check: which E- the
     seed-skip check uses (``SKIP_CHECKS``). An E_min below the anti-reward's E- is feasible with a slack
     constraint: the search saturates at lambda -> 0 and returns the anti-reward's own optimum (the
-    authors' behaviour), flagged ``below_e_minus`` with its positive ``constraint_slack``.
+    authors' behaviour), flagged ``below_e_minus`` with its positive ``constraint_slack``. mode_cache: a dict
+    that MM^mix calls share (mode i of a seed is the same for every n_modes > i): a mode whose anti-reward
+    and points an earlier call computed from the same MDP, reference, settings, seed and grid (the key
+    hashes them all) is reused, a copy of the same bits.
     """
     if planner not in PLANNERS:
         raise ValueError(f"planner: {planner!r} is unknown; expected one of {PLANNERS}")
@@ -211,15 +215,24 @@ def plan_grid(
     name = "w1_linear" if anti_reward is None else anti_reward
     if not (isinstance(name, str) and name.startswith("w1_")):
         raise ValueError(f"anti_reward: {name!r}; MM^mix mixes seeded W-1 anti-rewards ('w1_linear' or 'w1_nn')")
-    antis = []
-    for i, g in enumerate(mode_rngs(seed, int(n_modes))):
-        a = _anti.make(name, mdp, ref, rng=g, **params)
-        check_anti_reward(ref, a, f"{seed} (mode {i})", skip_check)  # type: ignore[arg-type]
-        antis.append(a)
+    key = None if mode_cache is None else mode_key(mdp, ref, name, sorted(params.items()), int(seed), e_mins,
+                                                   sorted(kw.items()), skip_check)
+    antis = [cached(mode_cache, (key, "anti", i),
+                    lambda i=i, g=g: _mix_mode_anti(mdp, ref, name, g, params, seed, i, skip_check))
+             for i, g in enumerate(mode_rngs(seed, int(n_modes)))]
     for e in e_mins:
         check_e_min(float(e), e_star=ref.e_star, e_low=None, what=f"MM^mix with {name}")
-    per_mode = [_mm_points(mdp, ref, a, e_mins, **kw) for a in antis]
+    per_mode = [cached(mode_cache, (key, "points", i), lambda a=a: _mm_points(mdp, ref, a, e_mins, **kw))
+                for i, a in enumerate(antis)]
     return [mixture(mdp, [pm[k] for pm in per_mode], float(e), name) for k, e in enumerate(e_mins)]
+
+
+def _mix_mode_anti(mdp: TabularMDP, ref: Reference, name: str, rng: np.random.Generator, params: dict, seed: int,
+                   i: int, skip_check: str) -> _anti.AntiReward:
+    """Mode i's W-1 anti-reward of MM^mix, checked (SeedSkipped if it fails the seed-skip check)."""
+    a = _anti.make(name, mdp, ref, rng=rng, **params)
+    check_anti_reward(ref, a, f"{seed} (mode {i})", skip_check)  # type: ignore[arg-type]
+    return a
 
 
 def plan(
