@@ -20,9 +20,23 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["MAX_SEQUENTIAL_A", "backup_max", "normalise", "occupancy_csr"]
+__all__ = ["MAX_SEQUENTIAL_A", "add_max", "backup_max", "normalise", "occupancy_csr"]
 
 MAX_SEQUENTIAL_A = 7  # numpy sums up to 7 terms one after another
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _max_shift(q, b, s, A, m, x):  # pragma: no cover (compiled)
+    """``m[b, s] = max_a q[b, s*A + a]`` (numpy's max: a NaN sticks, nothing compares greater than it)
+    and ``x[b, s*A + a] = q[b, s*A + a] - m[b, s]``."""
+    mx = -np.inf
+    for a in range(A):
+        qa = q[b, s * A + a]
+        if qa > mx or qa != qa:
+            mx = qa
+    m[b, s] = mx
+    for a in range(A):
+        x[b, s * A + a] = q[b, s * A + a] - mx
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -35,23 +49,32 @@ def backup_max(indptr, indices, data, v, r, gamma, A, q, m, x):  # pragma: no co
     last = v.shape[1] == 0
     for b in range(nb):
         for s in range(S):
-            mx = -np.inf
             for a in range(A):
                 row = s * A + a
                 if last:
-                    qa = r[b, row]
+                    q[b, row] = r[b, row]
                 else:
                     acc = 0.0
                     for jj in range(indptr[row], indptr[row + 1]):
                         acc += data[jj] * v[b, indices[jj]]
-                    qa = r[b, row] + gamma * acc
-                q[b, row] = qa
-                if qa > mx or qa != qa:  # a NaN sticks: nothing compares greater than it
-                    mx = qa
-            m[b, s] = mx
+                    q[b, row] = r[b, row] + gamma * acc
+            _max_shift(q, b, s, A, m, x)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def add_max(pv, r, gamma, A, q, m, x):  # pragma: no cover (compiled)
+    """:func:`backup_max` after the product: ``pv`` (nb, S*A) is ``P v`` computed by the caller (a dense
+    BLAS product, kept in numpy so that its bits are numpy's), or an empty (nb, 0) array at the last
+    step (``Q = r``). Writes ``q = r + gamma pv``, ``m`` and ``x = q - m`` as :func:`backup_max`."""
+    nb, SA = r.shape
+    S = SA // A
+    last = pv.shape[1] == 0
+    for b in range(nb):
+        for s in range(S):
             for a in range(A):
                 row = s * A + a
-                x[b, row] = q[b, row] - mx
+                q[b, row] = r[b, row] if last else r[b, row] + gamma * pv[b, row]
+            _max_shift(q, b, s, A, m, x)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -15,6 +15,7 @@ Conventions (``original_code.md`` section 0.2, 0.3):
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import weakref
 
@@ -212,8 +213,8 @@ def soft_vi(
     pi = np.empty((*batch, H, S, A))
     V = np.empty((*batch, H, S))
     Q_all = np.empty((*batch, H, S, A)) if return_q else None
-    if _COMPILED and ops.sparse and A <= _csr.MAX_SEQUENTIAL_A and pi.size:
-        _soft_vi_csr(ops.P_flat, r, float(mdp.gamma), pi, V, Q_all)
+    if _COMPILED and A <= _csr.MAX_SEQUENTIAL_A and pi.size:
+        _soft_vi_compiled(ops, r, float(mdp.gamma), pi, V, Q_all)
         return SoftVI(policy=pi, V=V, Q=Q_all)
     v_next = None
     with _one_blas_thread():
@@ -231,10 +232,12 @@ def soft_vi(
     return SoftVI(policy=pi, V=V, Q=Q_all)
 
 
-def _soft_vi_csr(P: sp.csr_matrix, r: np.ndarray, gamma: float, pi: np.ndarray, V: np.ndarray,
-                 Q_all: np.ndarray | None) -> None:
-    """:func:`soft_vi`'s loop on a CSR P (S*A, S) with compiled steps (the same bits,
-    :mod:`._csr_kernels`), filling ``pi`` (..., H, S, A), ``V`` (..., H, S) and ``Q_all`` if given."""
+def _soft_vi_compiled(ops: _TransitionOps, r: np.ndarray, gamma: float, pi: np.ndarray, V: np.ndarray,
+                      Q_all: np.ndarray | None) -> None:
+    """:func:`soft_vi`'s loop with compiled steps (:mod:`._csr_kernels`), filling ``pi`` (..., H, S, A),
+    ``V`` (..., H, S) and ``Q_all`` if given; the same bits as the numpy loop. On a CSR P the backup is
+    compiled too (scipy's summation order); on a dense P it stays numpy's BLAS product ``v @ PT`` on
+    the numpy loop's contiguous shape (..., S). ``exp`` and ``log`` stay numpy's on both."""
     *batch, H, S, A = pi.shape
     nb = int(np.prod(batch, dtype=np.int64))
     r2 = np.ascontiguousarray(np.broadcast_to(r, (*batch, S, A)).reshape(nb, S * A))
@@ -242,15 +245,24 @@ def _soft_vi_csr(P: sp.csr_matrix, r: np.ndarray, gamma: float, pi: np.ndarray, 
     Q_f = None if Q_all is None else Q_all.reshape(nb, H, S * A)
     q, x = np.empty((nb, S * A)), np.empty((nb, S * A))
     m, zs = np.empty((nb, S)), np.empty((nb, S))
-    v_next = np.empty((nb, 0))
-    for t in range(H - 1, -1, -1):
-        _csr.backup_max(P.indptr, P.indices, P.data, v_next, r2, gamma, A, q, m, x)
-        z = np.exp(x)
-        _csr.normalise(z, A, zs, pi_f[:, t, :])
-        np.add(m, np.log(zs), out=V_f[:, t, :])
-        if Q_f is not None:
-            Q_f[:, t, :] = q
-        v_next = V_f[:, t, :]
+    v = np.empty((*batch, S))  # the step's values V[t]; the next backup's operand
+    v_f = v.reshape(nb, S)
+    nxt = np.empty((nb, 0))  # CSR: V[t+1] (empty at the last step); dense: P V[t+1]
+    P = ops.P_flat
+    with contextlib.nullcontext() if ops.sparse else _one_blas_thread():
+        for t in range(H - 1, -1, -1):
+            if ops.sparse:
+                _csr.backup_max(P.indptr, P.indices, P.data, nxt, r2, gamma, A, q, m, x)
+            else:
+                _csr.add_max(nxt, r2, gamma, A, q, m, x)
+            z = np.exp(x)
+            _csr.normalise(z, A, zs, pi_f[:, t, :])
+            np.add(m, np.log(zs), out=v_f)
+            V_f[:, t, :] = v_f
+            if Q_f is not None:
+                Q_f[:, t, :] = q
+            if t:
+                nxt = v_f if ops.sparse else (v @ ops.PT).reshape(nb, S * A)
 
 
 def hard_vi(mdp: TabularMDP, reward: np.ndarray | None = None) -> SoftVI:

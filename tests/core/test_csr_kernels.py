@@ -98,6 +98,45 @@ def test_numpy_sums_up_to_seven_terms_in_order_and_eight_pairwise(rng):
 def test_eight_actions_take_the_numpy_loop(rng, monkeypatch):
     mdp = _random_sparse(rng, S=10, A=8, H=5, k=2, as_csr=True)
     called = []
-    monkeypatch.setattr(solvers, "_soft_vi_csr", lambda *a: called.append(1))
+    monkeypatch.setattr(solvers, "_soft_vi_compiled", lambda *a: called.append(1))
     solvers.soft_vi(mdp, rng.normal(size=(10, 8)))
     assert not called
+
+
+def _assert_same_soft_vi(mdp: TabularMDP, r: np.ndarray, beta: float) -> None:
+    a, b = _both(lambda: solvers.soft_vi(mdp, r, inverse_temperature=beta, return_q=True))
+    for x, y in ((a.policy, b.policy), (a.V, b.V), (a.Q, b.Q)):
+        assert np.array_equal(x, y, equal_nan=True)
+
+
+@pytest.mark.parametrize("env,seed,params", [("random_mdp", 9, {}), ("cyber_security", 0, {}),
+                                             ("random_mdp", 1, {"n_actions": 4})])
+def test_compiled_dense_soft_vi_gives_the_numpy_bits_on_paper_envs(env, seed, params, rng, monkeypatch):
+    """On a dense P the soft VI's elementwise steps are compiled and its BLAS product, exp and log stay
+    numpy's: the same bits, unbatched (a vector-matrix product) and batched (matrix products)."""
+    mdp = envs.make(env, seed, **params)
+    assert not solvers.transition_ops(mdp).sparse
+    called = []
+    real = solvers._soft_vi_compiled
+    monkeypatch.setattr(solvers, "_soft_vi_compiled", lambda *a: (called.append(1), real(*a)))
+    S, A = mdp.n_states, mdp.n_actions
+    for shape, scale, beta in (((S, A), 1.0, 250.0), ((S,), 1.0, 1.0), ((11, S, A), 30.0, 1.0), ((2, 3, S), 0.01, 250.0)):
+        _assert_same_soft_vi(mdp, rng.normal(size=shape) * scale, beta)
+    assert len(called) == 4
+
+
+@pytest.mark.parametrize("A", [1, 2, 5, 7])
+def test_compiled_dense_soft_vi_gives_the_numpy_bits_on_random_dense_mdps(A, rng):
+    for _ in range(3):
+        S = int(rng.integers(5, 60))
+        P = rng.dirichlet(np.full(S, 0.3), size=(S, A))
+        mdp = TabularMDP(P, rng.normal(size=S), float(rng.choice([0.9, 1.0])), int(rng.integers(1, 40)),
+                         rng.dirichlet(np.ones(S)))
+        assert not solvers.transition_ops(mdp).sparse
+        r = rng.normal(size=(3, S, A)) * 10.0
+        r[0, 0, 0] = -np.inf
+        _assert_same_soft_vi(mdp, r, float(rng.choice([1.0, 250.0])))
+    with np.errstate(invalid="ignore"):
+        r = rng.normal(size=(S, A))
+        r[1, 0] = np.nan
+        _assert_same_soft_vi(mdp, r, 5.0)

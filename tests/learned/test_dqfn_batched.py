@@ -11,7 +11,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
-from reward_privacy import envs, solvers
+from reward_privacy import _torch_adam, envs, solvers
 from reward_privacy.baselines import dqfn
 from reward_privacy.baselines import dqfn_batched as db
 from reward_privacy.baselines.gp_noise import FunctionalNoise
@@ -142,19 +142,25 @@ def test_gradient_clipping_per_run_matches_sb3() -> None:
         torch.testing.assert_close(q.theta[b], db.BatchedQNet.flatten_modules(lins), atol=1e-6, rtol=0)
 
 
-def test_batched_adam_is_torch_adam_per_row() -> None:
+@pytest.mark.parametrize("fused", [True, False])
+def test_batched_adam_is_torch_adam_per_row(fused: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Bitwise torch.optim.Adam per row, with the compiled float32 passes and with torch's ops; one row's
+    gradients are so small that its second moments are subnormal floats."""
+    monkeypatch.setattr(db, "FUSED_ADAM", fused)
     g = torch.Generator().manual_seed(0)
-    theta = torch.randn(3, 40, generator=g)
-    ref = [theta[b].clone().requires_grad_(True) for b in range(3)]
+    theta = torch.randn(4, 40, generator=g)
+    ref = [theta[b].clone().requires_grad_(True) for b in range(4)]
     opts = [torch.optim.Adam([p], lr=1e-3) for p in ref]  # SB3's optimizer: torch Adam, defaults
     adam = db.BatchedAdam(theta, 1e-3)
+    assert adam._fused == (fused and _torch_adam.available())
     for _ in range(5):
-        grad = torch.randn(3, 40, generator=g) * torch.tensor([[1.0], [1e-6], [1e3]])
+        grad = torch.randn(4, 40, generator=g) * torch.tensor([[1.0], [1e-6], [1e3], [1e-20]])
         adam.step(grad)
         for b in range(3):
             ref[b].grad = grad[b].clone()
             opts[b].step()
-    for b in range(3):
+    assert 0 < float(adam.v[3].abs().max()) < torch.finfo(torch.float32).tiny  # subnormal moments
+    for b in range(4):
         assert torch.equal(theta[b], ref[b].detach())  # bitwise
 
 

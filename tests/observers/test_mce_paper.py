@@ -207,3 +207,26 @@ def test_torch_bmm_rounds_a_batch_of_one_differently_and_no_other() -> None:
     ones = [mce_paper._forward({k: x[i:i + 1].contiguous() for k, x in p.items()}, phi)[0] for i in range(4)]
     assert not all(torch.equal(o[0], r[i]) for i, o in enumerate(ones))  # torch's quirk, still present
     assert max(float((o[0] - r[i]).abs().max()) for i, o in enumerate(ones)) < 1e-12  # round-off only
+
+
+@pytest.mark.parametrize("env, seed", [("four_rooms_9x9", 11), ("random_mdp", 9), ("frozen_lake_5x5", 0)])
+def test_compiled_adam_and_relu_passes_give_torch_ops_bits(env: str, seed: int,
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fit with Adam and the net's bias + ReLU and ReLU gradient as compiled passes equals, bit for
+    bit, the fit with torch's ops, on a grid world whose far RBF features are subnormal (flushed inside
+    the fit), on a dense P and with runs leaving the batch early: a speed change that keeps the tables."""
+    from reward_privacy import _torch_adam, envs
+
+    if not _torch_adam.available():
+        pytest.skip("torch CPU kernels without FMA: the fit keeps torch's ops")
+    mdp = envs.make(env, seed)
+    occ = np.stack([solvers.solve(mdp, inverse_temperature=b).state_occupancy for b in (0.3, 1.0, 4.0)])
+    params = {"max_iter": 40, "linf_eps": 0.05}
+    fits = {}
+    for fused in (True, False):
+        monkeypatch.setattr(mce_paper, "FUSED_ADAM", fused)
+        monkeypatch.setattr(mce_paper, "FUSED_ELEMENTWISE", fused)
+        fits[fused] = mce_paper.fit_batch_info(mdp, occ, [seed, seed + 1, seed + 2], **params)
+    for field in ("rewards", "n_iter", "converged", "linf", "grad_norm"):
+        np.testing.assert_array_equal(getattr(fits[True], field), getattr(fits[False], field))
+    assert fits[True].n_iter.max() >= 10  # the passes ran on many iterations

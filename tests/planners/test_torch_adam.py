@@ -39,3 +39,25 @@ def test_torch_lerp_and_addcmul_use_fma(rng):
     assert not np.array_equal(lerp, s + 0.1 * (e - s))  # torch: fma(w, e - s, s), one rounding
     cmul = torch.tensor(s).addcmul_(torch.tensor(e), torch.tensor(e), value=1e-3).numpy()
     assert not np.array_equal(cmul, s + 1e-3 * e * e)
+
+
+@pytest.mark.parametrize("n", [1, 13, 31, 257, 53788])
+def test_float32_moments_and_update_equal_torch_ops(n, rng):
+    """The float32 passes (the DQN Adam) against torch's float32 ops, with gradients over 27 orders of
+    magnitude so that some second moments are subnormal (no flush to zero)."""
+    draw = lambda: (rng.normal(size=n) * 10.0 ** rng.integers(-25, 2, n)).astype(np.float32)  # noqa: E731
+    m, p = (rng.normal(size=n) * 0.1).astype(np.float32), rng.normal(size=n).astype(np.float32)
+    v = (rng.random(n) * 0.1 * 10.0 ** rng.integers(-40, 0, n)).astype(np.float32)
+    tm, tv, tp = (torch.tensor(x) for x in (m, v, p))
+    for step in range(1, 6):
+        g = draw()
+        bc1, bc2 = 1 - B1 ** float(step), 1 - B2 ** float(step)
+        tg = torch.tensor(g)
+        tm.lerp_(tg, 1 - B1)
+        tv.mul_(B2).addcmul_(tg, tg, value=1 - B2)
+        tp.addcdiv_(tm, torch.sqrt(tv).div_(bc2**0.5).add_(1e-8), value=-(1e-4 / bc1))
+        _torch_adam.adam_moments32(g, m, v, 1 - B1, B2, 1 - B2)
+        _torch_adam.adam_update32(p, m, torch.sqrt(torch.from_numpy(v)).numpy(), bc2**0.5, 1e-8, -(1e-4 / bc1))
+        assert np.array_equal(m, tm.numpy()) and np.array_equal(v, tv.numpy()) and np.array_equal(p, tp.numpy())
+    if n > 10000:
+        assert np.any((v > 0) & (v < np.finfo(np.float32).tiny))

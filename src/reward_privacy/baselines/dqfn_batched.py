@@ -42,6 +42,7 @@ against 133-174 s for one SB3 run.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Sequence
@@ -51,7 +52,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from .. import solvers
+from .. import _torch_adam, solvers
 from ..mdp import TabularMDP
 from ..progress import bar
 from .dqfn import DQFNResult, _check_int
@@ -68,6 +69,7 @@ __all__ = [
     "train_grid",
 ]
 
+FUSED_ADAM = True  # Adam as _torch_adam's float32 compiled passes where they give torch's bits (False: torch ops)
 _BLOCK = 8192  # steps per pre-drawn block of uniforms (a constant: part of the random stream's definition)
 
 
@@ -139,6 +141,7 @@ class BatchedQNet:
         self.theta = theta.detach().to(torch.float32).clone().contiguous()  # own copy (updated in place)
         self.X = X32
         self.Xb = X32.unsqueeze(0).expand(self.theta.shape[0], *X32.shape).contiguous()  # (B, S, F)
+        self._views = self.layers(self.theta)  # theta only changes in place, so its views stay valid
         self.refresh()
 
     @property
@@ -166,7 +169,9 @@ class BatchedQNet:
         return torch.stack(rows)
 
     def layers(self, theta: torch.Tensor | None = None) -> list[tuple[torch.Tensor, torch.Tensor]]:
-        """Views ``(W (B, in, out), c (B, 1, out))`` per layer into ``theta``."""
+        """Views ``(W (B, in, out), c (B, 1, out))`` per layer into ``theta`` (default: this net's, made once)."""
+        if theta is None:
+            return self._views
         th = self.theta if theta is None else theta
         B, out, o = th.shape[0], [], 0
         for i, j in zip(self.sizes[:-1], self.sizes[1:]):
@@ -214,6 +219,9 @@ class BatchedAdam:
 
     Elementwise, so row b is exactly run b's own Adam (``m``, ``v``; the step count is common to the
     runs, which step in lockstep). Defaults are torch's and SB3's: betas (0.9, 0.999), eps 1e-8.
+    On torch's FMA builds (:func:`reward_privacy._torch_adam.available`) a float32 ``theta`` is updated by
+    two compiled passes around ``torch.sqrt``, with the bits of torch's seven ops
+    (``tests/learned/test_dqfn_batched.py``).
     """
 
     def __init__(self, theta: torch.Tensor, lr: float, betas: tuple[float, float] = (0.9, 0.999), eps: float = 1e-8):
@@ -222,18 +230,37 @@ class BatchedAdam:
         self.v = torch.zeros_like(theta)
         self._denom = torch.empty_like(theta)
         self.step_count = 0
+        # the compiled passes need flat float32 views of theta and the moments (FUSED: False keeps torch's ops)
+        self._fused = FUSED_ADAM and _torch_adam.available() and theta.dtype == torch.float32 and theta.is_contiguous()
+        if self._fused:
+            self._theta_np, self._m_np, self._v_np, self._denom_np = (
+                x.numpy().reshape(-1) for x in (theta, self.m, self.v, self._denom))
 
     def step(self, grad: torch.Tensor) -> None:
         b1, b2 = self.betas
         self.step_count += 1
         step = float(self.step_count)
-        self.m.lerp_(grad, 1 - b1)
-        self.v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
         bias_correction1 = 1 - b1**step
         bias_correction2 = 1 - b2**step
         step_size = self.lr / bias_correction1
+        if self._fused and grad.dtype == torch.float32 and grad.is_contiguous():
+            # torch's float32 bits in two compiled passes around torch.sqrt (reward_privacy._torch_adam)
+            g, m, v = grad.numpy().reshape(-1), self._m_np, self._v_np
+            _torch_adam.adam_moments32(g, m, v, 1 - b1, b2, 1 - b2)
+            torch.sqrt(self.v, out=self._denom)
+            _torch_adam.adam_update32(self._theta_np, m, self._denom_np, bias_correction2**0.5, self.eps,
+                                      -step_size)
+            return
+        self.m.lerp_(grad, 1 - b1)
+        self.v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
         denom = torch.sqrt(self.v, out=self._denom).div_(bias_correction2**0.5).add_(self.eps)
         self.theta.addcdiv_(self.m, denom, value=-step_size)
+
+
+@functools.lru_cache(maxsize=8)
+def _row_index(B: int) -> torch.Tensor:
+    """``arange(B)[:, None]`` (B, 1), made once per B (read only: an index for ``x[rows, cols]``)."""
+    return torch.arange(B).unsqueeze(1)
 
 
 def td_update(
@@ -259,15 +286,15 @@ def td_update(
     """
     B, n = states.shape
     S, A = q.q_all.shape[1:]
-    rows = torch.arange(B).unsqueeze(1)
+    rows = _row_index(B)
     s, a, s2 = (torch.from_numpy(np.ascontiguousarray(v, dtype=np.int64)) for v in (states, actions, next_states))
     with torch.no_grad():
         next_q = q_target_all[rows, s2]  # (B, n, A)
         if noise_s2 is not None:
             next_q = next_q + noise_s2
         next_q = next_q.max(dim=2).values
-        dones = torch.zeros_like(next_q)
-        target = torch.from_numpy(np.asarray(rewards, dtype=np.float32)) + (1 - dones) * gamma * next_q
+        # SB3's r + (1 - done) gamma q' with done = 0: (1 - 0) * gamma is float32(gamma) exactly
+        target = torch.from_numpy(np.asarray(rewards, dtype=np.float32)) + next_q * gamma
         cur = q.q_all[rows, s]
         if noise_s is not None:
             cur = cur + noise_s

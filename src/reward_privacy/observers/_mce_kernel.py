@@ -370,6 +370,34 @@ def _occupancy_kernel_dense(Pf, PfT, r, start, gamma, H, terms, A, pi, out):  # 
                 out[s, b] += w * dn[s, b]
 
 
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def bias_relu(h, b1):  # pragma: no cover (compiled)
+    """In place over ``h`` (B, S, Hd): ``h <- relu(h + b1[b])`` (``b1`` (B, Hd)), torch's
+    ``h.add_(b1[:, None, :]).relu_()``: one IEEE addition, then 0 where the sum is not > 0 (the sign of a
+    zero may differ from torch's; every use of ``h`` is a product or a ``> 0`` test, where it cannot
+    show)."""
+    B, S, Hd = h.shape
+    for b in range(B):
+        for s in range(S):
+            for j in range(Hd):
+                x = h[b, s, j] + b1[b, j]
+                h[b, s, j] = x if x > 0.0 else 0.0
+
+
+@numba.njit(cache=CACHE, error_model="numpy")
+def relu_grad(w, W2, h, out):  # pragma: no cover (compiled)
+    """``out[b, s, j] = (w[b, s] * W2[b, 0, j]) * (h[b, s, j] > 0)`` (B, S, Hd): torch's
+    ``(w[:, :, None] * W2).mul_(h > 0)`` (one IEEE product, then times 1.0 or 0.0), in one pass."""
+    B, S, Hd = h.shape
+    for b in range(B):
+        for s in range(S):
+            ws = w[b, s]
+            for j in range(Hd):
+                x = ws * W2[b, 0, j]
+                out[b, s, j] = x * (1.0 if h[b, s, j] > 0.0 else 0.0)
+
+
 def _reach_closed(P: np.ndarray, start: np.ndarray) -> np.ndarray:
     """(S,) bool: states reachable from the start's support under any actions (P dense (S, A, S))."""
     S = P.shape[0]

@@ -36,7 +36,8 @@ import torch
 
 from threadpoolctl import threadpool_limits
 
-from ._mce_kernel import LearnerOccupancy
+from .. import _torch_adam
+from ._mce_kernel import LearnerOccupancy, bias_relu, relu_grad
 
 from ..mdp import TabularMDP
 from ..progress import bar
@@ -56,6 +57,8 @@ DEFAULTS: dict[str, Any] = {
     "features": "rbf50",
     "kernel": True,  # the compiled learner-occupancy kernel (False: torch products throughout)
 }
+FUSED_ADAM = True  # Adam as _torch_adam's compiled passes where they give torch's bits (False: torch ops)
+FUSED_ELEMENTWISE = True  # the net's bias + ReLU and ReLU gradient as compiled passes (False: torch ops)
 ADAM_BETAS = (0.9, 0.999)
 ADAM_EPS = 1e-8
 PARAM_NAMES = ("W1", "b1", "W2", "b2")  # W1 (B, Hd, F), b1 (B, Hd), W2 (B, 1, Hd), b2 (B, 1)
@@ -112,7 +115,10 @@ def _forward(p: dict[str, torch.Tensor], phi: torch.Tensor) -> tuple[torch.Tenso
     """``(r (B, S), h (B, S, Hd))`` of the batched MLP on features ``phi`` (S, F); ``h`` the hidden ReLU
     output (``h > 0`` exactly where the pre-activation is)."""
     h = torch.matmul(phi, p["W1"].transpose(1, 2))
-    h.add_(p["b1"][:, None, :]).relu_()  # (B, S, Hd), in place: the same values as relu(pre)
+    if FUSED_ELEMENTWISE and _flat_ok(h) and _flat_ok(p["b1"]):  # the same values, one compiled pass
+        bias_relu(h.numpy(), p["b1"].numpy())
+    else:
+        h.add_(p["b1"][:, None, :]).relu_()  # (B, S, Hd), in place: the same values as relu(pre)
     r = torch.bmm(h, p["W2"].transpose(1, 2))[..., 0] + p["b2"]  # (B, S)
     return r, h
 
@@ -136,8 +142,12 @@ def _backward(
     hidden output of :func:`_forward`)."""
     g_W2 = torch.bmm(w[:, None, :], h)  # (B, 1, Hd)
     g_b2 = w.sum(dim=1, keepdim=True)  # (B, 1)
-    d_pre = w[:, :, None] * p["W2"]  # (B, S, Hd), then times the ReLU mask (1.0 / 0.0) in place
-    d_pre.mul_(h > 0)
+    if FUSED_ELEMENTWISE and all(_flat_ok(x) for x in (w, p["W2"], h)):  # the same values, one compiled pass
+        d_pre = torch.empty_like(h)
+        relu_grad(w.numpy(), p["W2"].numpy(), h.numpy(), d_pre.numpy())
+    else:
+        d_pre = w[:, :, None] * p["W2"]  # (B, S, Hd), then times the ReLU mask (1.0 / 0.0) in place
+        d_pre.mul_(h > 0)
     g_W1 = torch.matmul(d_pre.transpose(1, 2), phi)  # (B, Hd, F)
     g_b1 = d_pre.sum(dim=1)  # (B, Hd)
     return {"W1": g_W1, "b1": g_b1, "W2": g_W2, "b2": g_b2}
@@ -214,15 +224,33 @@ def _fast_cpu() -> Iterator[None]:
         torch.set_num_threads(threads)
 
 
+def _flat_ok(x: torch.Tensor) -> bool:
+    """True where ``x.numpy().reshape(-1)`` is a view of ``x`` (contiguous float64), so in-place
+    passes on it update the tensor."""
+    return x.dtype == DTYPE and x.is_contiguous()
+
+
 def _adam_step(
     p: dict[str, torch.Tensor], g: dict[str, torch.Tensor], m: dict[str, torch.Tensor], v: dict[str, torch.Tensor],
     step: int, lr: float,
 ) -> None:
-    """torch.optim.Adam's single-tensor update (betas 0.9/0.999, eps 1e-8), in place, all runs."""
+    """torch.optim.Adam's single-tensor update (betas 0.9/0.999, eps 1e-8), in place, all runs.
+
+    Where :func:`reward_privacy._torch_adam.available` (torch's FMA kernels), the moments and the update
+    run as two compiled passes around ``torch.sqrt``: the same bits as torch's seven ops
+    (``tests/observers/test_mce_paper.py``), about 3x faster (``FUSED_ADAM = False``: torch's ops)."""
     b1, b2 = ADAM_BETAS
     bc1 = 1.0 - b1**step
     bc2_sqrt = float(np.sqrt(1.0 - b2**step))
     step_size = lr / bc1
+    if FUSED_ADAM and _torch_adam.available() and all(_flat_ok(d[k]) for d in (p, g, m, v) for k in PARAM_NAMES):
+        for k in PARAM_NAMES:  # torch's bits in two compiled passes around torch.sqrt (_torch_adam)
+            m_k, v_k = m[k].numpy().reshape(-1), v[k].numpy().reshape(-1)
+            _torch_adam.adam_moments(g[k].numpy().reshape(-1), m_k, v_k, 1.0 - b1, b2, 1.0 - b2)
+            root = torch.sqrt(v[k])
+            _torch_adam.adam_update(p[k].numpy().reshape(-1), m_k, root.numpy().reshape(-1), bc2_sqrt, ADAM_EPS,
+                                    -step_size)
+        return
     for k in PARAM_NAMES:
         m[k].lerp_(g[k], 1.0 - b1)
         v[k].mul_(b2).addcmul_(g[k], g[k], value=1.0 - b2)
