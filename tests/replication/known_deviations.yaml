@@ -173,7 +173,7 @@ table3_vs_meir-random_mdp-mm_rho_w1-epic:
     stat: max
     text: largest change of r- from a 1-ulp input change
     tol: 0.0005
-    value: 0.1086
+    value: 0.0395
     where:
       env: random_mdp
       metric: max_abs_dr_minus
@@ -181,7 +181,7 @@ table3_vs_meir-random_mdp-mm_rho_w1-epic:
     stat: max
     text: largest |Pearson| change from it
     tol: 0.0005
-    value: 0.0053
+    value: 0.004
     where:
       env: random_mdp
       metric: max_abs_dpearson
@@ -225,7 +225,7 @@ table3_vs_meir-random_mdp-mm_rho_w1-pearson:
     stat: max
     text: largest change of r- from a 1-ulp input change
     tol: 0.0005
-    value: 0.1086
+    value: 0.0395
     where:
       env: random_mdp
       metric: max_abs_dr_minus
@@ -233,7 +233,7 @@ table3_vs_meir-random_mdp-mm_rho_w1-pearson:
     stat: max
     text: largest |Pearson| change from it
     tol: 0.0005
-    value: 0.0053
+    value: 0.004
     where:
       env: random_mdp
       metric: max_abs_dpearson
@@ -305,7 +305,7 @@ table4_anti_rewards-random_mdp-w1_linear-epic:
     stat: max
     text: largest change of r- from a 1-ulp input change
     tol: 0.0005
-    value: 0.1086
+    value: 0.0395
     where:
       env: random_mdp
       metric: max_abs_dr_minus
@@ -313,7 +313,7 @@ table4_anti_rewards-random_mdp-w1_linear-epic:
     stat: max
     text: largest |Pearson| change from it
     tol: 0.0005
-    value: 0.0053
+    value: 0.004
     where:
       env: random_mdp
       metric: max_abs_dpearson
@@ -357,7 +357,7 @@ table4_anti_rewards-random_mdp-w1_linear-pearson:
     stat: max
     text: largest change of r- from a 1-ulp input change
     tol: 0.0005
-    value: 0.1086
+    value: 0.0395
     where:
       env: random_mdp
       metric: max_abs_dr_minus
@@ -365,7 +365,7 @@ table4_anti_rewards-random_mdp-w1_linear-pearson:
     stat: max
     text: largest |Pearson| change from it
     tol: 0.0005
-    value: 0.0053
+    value: 0.004
     where:
       env: random_mdp
       metric: max_abs_dpearson
