@@ -230,3 +230,24 @@ def test_compiled_adam_and_relu_passes_give_torch_ops_bits(env: str, seed: int,
     for field in ("rewards", "n_iter", "converged", "linf", "grad_norm"):
         np.testing.assert_array_equal(getattr(fits[True], field), getattr(fits[False], field))
     assert fits[True].n_iter.max() >= 10  # the passes ran on many iterations
+
+
+def test_bias_relu_and_relu_grad_equal_torch_ops_on_special_values(rng) -> None:
+    """The compiled passes against torch's ops entry by entry, NaN, signed zeros and subnormals included
+    (zeros compared by value: their sign may differ, which no later product can show)."""
+    from reward_privacy.observers._mce_kernel import bias_relu, relu_grad
+
+    pre = rng.normal(size=(3, 7, 16)) * 10.0 ** rng.integers(-310, 2, (3, 7, 16))
+    pre[0, 0, :4] = [np.nan, -0.0, 0.0, -np.inf]
+    b1 = rng.normal(size=(3, 16))
+    b1[1, :3] = [0.0, -0.0, np.nan]
+    ref = torch.tensor(pre).add_(torch.tensor(b1)[:, None, :]).relu_().numpy()
+    h = pre.copy()
+    bias_relu(h, b1)
+    np.testing.assert_array_equal(h, ref)  # NaN == NaN here, -0.0 == 0.0
+    w, W2 = rng.normal(size=(3, 7)), rng.normal(size=(3, 1, 16))
+    w[2, 1] = np.nan
+    out = np.empty_like(h)
+    relu_grad(w, W2, h, out)
+    ref_g = (torch.tensor(w)[:, :, None] * torch.tensor(W2)).mul_(torch.tensor(h) > 0).numpy()
+    np.testing.assert_array_equal(out, ref_g)

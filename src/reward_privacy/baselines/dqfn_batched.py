@@ -172,7 +172,7 @@ class BatchedQNet:
         """Views ``(W (B, in, out), c (B, 1, out))`` per layer into ``theta`` (default: this net's, made once)."""
         if theta is None:
             return self._views
-        th = self.theta if theta is None else theta
+        th = theta
         B, out, o = th.shape[0], [], 0
         for i, j in zip(self.sizes[:-1], self.sizes[1:]):
             W = th[:, o : o + i * j].view(B, i, j)

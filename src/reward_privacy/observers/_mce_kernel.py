@@ -374,15 +374,15 @@ def _occupancy_kernel_dense(Pf, PfT, r, start, gamma, H, terms, A, pi, out):  # 
 @numba.njit(cache=CACHE, error_model="numpy")
 def bias_relu(h, b1):  # pragma: no cover (compiled)
     """In place over ``h`` (B, S, Hd): ``h <- relu(h + b1[b])`` (``b1`` (B, Hd)), torch's
-    ``h.add_(b1[:, None, :]).relu_()``: one IEEE addition, then 0 where the sum is not > 0 (the sign of a
-    zero may differ from torch's; every use of ``h`` is a product or a ``> 0`` test, where it cannot
-    show)."""
+    ``h.add_(b1[:, None, :]).relu_()``: one IEEE addition, then 0 where the sum is not > 0, NaN kept as
+    torch's ``relu`` keeps it (the sign of a zero may differ from torch's; every use of ``h`` is a
+    product summed with others or a ``> 0`` test, where it cannot show)."""
     B, S, Hd = h.shape
     for b in range(B):
         for s in range(S):
             for j in range(Hd):
                 x = h[b, s, j] + b1[b, j]
-                h[b, s, j] = x if x > 0.0 else 0.0
+                h[b, s, j] = x if (x > 0.0 or x != x) else 0.0
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
