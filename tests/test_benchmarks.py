@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ast
 import json
+import re
 import shlex
 import sys
 from pathlib import Path
@@ -65,7 +66,8 @@ def test_each_script_writes_json_with_its_command_atomically(script: Path) -> No
     assert any((RESULTS / n).exists() for n in jsons), (script.name, jsons)
     # Results go through benchmarks/_results.py (the command field, temporary file + rename), never a bare write.
     assert "from _results import" in src and "write_json(" in src, script.name
-    assert ".write_text(" not in src and "open(" not in src, f"{script.name} writes a file directly"
+    # open( or .open( (a file), not subprocess.Popen( (a worker process)
+    assert ".write_text(" not in src and not re.search(r"(?<!\w)open\(", src), f"{script.name} writes a file directly"
     assert 'if __name__ == "__main__":\n    raise SystemExit(' in src, f"{script.name}: exit status not returned"
 
 
@@ -98,3 +100,19 @@ def test_results_helper_adds_the_command_and_replaces_atomically(tmp_path: Path,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.json"]  # no temporary file left behind
     monkeypatch.setattr(sys, "argv", ["benchmarks/bench_w1.py", "5"])
     assert _results.command(BENCH / "bench_w1.py") == ".venv/bin/python benchmarks/bench_w1.py 5"
+
+
+def test_chained_ratio_cancels_the_days_host_speed(monkeypatch) -> None:
+    monkeypatch.syspath_prepend(str(BENCH))
+    from bench_vs_anchor import REFERENCE_DAY_CPU_S, chained_ratio
+
+    # On the reference day's host (anchor as fast as then) the chain is the direct ratio.
+    assert chained_ratio(37.9, 3.83, 3.83, 1.9) == pytest.approx(37.9 / 1.9)
+    # A host twice as slow today doubles both of today's times and leaves the chain unchanged,
+    # while the direct ratio (authors' reference-day seconds over today's) halves.
+    assert chained_ratio(37.9, 3.83, 2 * 3.0, 2 * 1.5) == pytest.approx(chained_ratio(37.9, 3.83, 3.0, 1.5))
+    assert chained_ratio(60.1, 5.65, 5.65, 5.65) == pytest.approx(60.1 / 5.65)  # no speed-up: the day's ratio
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="ours_today"):
+            chained_ratio(37.9, 3.83, 3.0, bad)
+    assert all(a > b > 0 for a, b in REFERENCE_DAY_CPU_S.values())  # the authors' code was the slower one
