@@ -12,8 +12,8 @@ clock, so they vary less between calls than CPU seconds do. An empty line ends t
 The cell is ``bench_vs_reference.cell``'s work written against the calls both trees have
 (``envs.make``, ``planners.reference``, ``constraint_grid``, ``plan_grid``, ``anti_rewards.make``,
 ``mce_paper.fit_batch``): keyword arguments a tree's ``plan_grid`` lacks (``exact_gap``, ``skip_check``)
-are left out, and no seed-skip check is run (the authors' ``rho_star`` check keeps every seed of these
-cells). Not a benchmark itself.
+are left out (``plan_grid`` runs the seed-skip check itself; the authors' ``rho_star`` check keeps every
+seed of these cells). ``bench_vs_reference.cell`` is this function. Not a benchmark itself.
 """
 
 from __future__ import annotations
@@ -40,6 +40,8 @@ from reward_privacy.observers import mce_paper  # noqa: E402
 ALGOS = {"meir": None, "tau_kl": "tau_kl", "w1": "w1_linear", "js": "jensen_shannon"}
 _GRID_KW = inspect.signature(planners.plan_grid).parameters
 MM_KW = {k: v for k, v in {"exact_gap": False, "skip_check": "rho_star"}.items() if k in _GRID_KW}
+# A tree without skip_check rejected an E_min below the anti-reward's E- with a ValueError: a skipped seed
+SKIPPED = (planners.SeedSkipped,) if "skip_check" in _GRID_KW else (planners.SeedSkipped, ValueError)
 
 
 def _counter(config: int) -> int | None:
@@ -77,7 +79,7 @@ def cell(env: str, algo: str, seeds: list[int]) -> dict:
             try:
                 res = planners.plan_grid(mdp, "mm", grid, ref=ref, anti_reward=anti, enforce_constraint=False,
                                          **MM_KW)
-            except (planners.SeedSkipped, ValueError):
+            except SKIPPED:
                 skipped.append(int(seed))
                 continue
         occ = np.stack([r.state_occupancy for r in res])

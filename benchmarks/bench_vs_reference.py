@@ -15,7 +15,8 @@ authors' published code, run on this project's machine alternately with ours, on
 and one thread each, in CPU seconds (fastest of their runs; that day's host speed was not recorded):
 Random MDP MEIR 37.9, Random MDP tau-KL 60.1, Frozen Lake 5x5 W-1 linear 80.5, Four Rooms 9x9 MEIR on
 seeds 11 and 15 only 633.1. Cells without a measured reference are timed and reported without a ratio.
-Goal: a CPU ratio of at least 20 in every measured cell.
+Goal: a CPU ratio of at least 20 in every measured cell. This ratio moves with the host's speed of the
+day; ``bench_vs_anchor.py`` measures it through the commit the reference was timed beside, which cancels it.
 
 Run: ``.venv/bin/python benchmarks/bench_vs_reference.py [--repeats N]`` -> ``benchmarks/results/vs_reference.json``.
 """
@@ -35,13 +36,11 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
+import _anchor_worker  # noqa: E402  (benchmarks/_anchor_worker.py: the cell)
 from _results import host_speed, write_json  # noqa: E402  (benchmarks/_results.py)
-from reward_privacy import anti_rewards, envs, planners  # noqa: E402
-from reward_privacy.observers import mce_paper  # noqa: E402
 
 SEEDS = {"random_mdp": [9, 54, 105, 189, 202], "frozen_lake_5x5": [0, 3, 12, 39, 46],
          "four_rooms_9x9": [11, 15, 18, 76, 79]}
-ALGOS = {"meir": None, "tau_kl": "tau_kl", "w1": "w1_linear", "js": "jensen_shannon"}
 # (env, algorithm, seeds) -> the authors' CPU seconds (fastest of their runs, measured side by side)
 REFERENCE_CPU_S = {("random_mdp", "meir", None): 37.9, ("random_mdp", "tau_kl", None): 60.1,
                    ("frozen_lake_5x5", "w1", None): 80.5, ("four_rooms_9x9", "meir", (11, 15)): 633.1}
@@ -53,29 +52,8 @@ OUT = Path(__file__).resolve().parent / "results" / "vs_reference.json"
 
 def cell(env: str, algo: str, seeds=None) -> dict:
     """Run one cell (``seeds`` default: the paper's five); also return the mean |Pearson| (r >= 0.1) so
-    the work is visibly the real one."""
-    pearson, skipped = [], []
-    for seed in SEEDS[env] if seeds is None else seeds:
-        mdp = envs.make(env, seed)
-        ref = planners.reference(mdp)
-        grid = planners.constraint_grid(ref)
-        name = ALGOS[algo]
-        if name is None:
-            res = planners.plan_grid(mdp, "meir", grid, ref=ref)
-        else:
-            anti = anti_rewards.make(name, mdp, ref, rng=np.random.default_rng(seed))
-            try:
-                planners.check_anti_reward(ref, anti, seed=seed, skip_check="rho_star")
-            except planners.SeedSkipped:
-                skipped.append(seed)
-                continue
-            res = planners.plan_grid(mdp, "mm", grid, ref=ref, anti_reward=anti, enforce_constraint=False,
-                                     exact_gap=False, skip_check="rho_star")
-        occ = np.stack([r.state_occupancy for r in res])
-        rec = mce_paper.fit_batch(mdp, occ, seeds=[seed] * len(res))
-        R = mdp.state_reward
-        pearson += [abs(np.corrcoef(R, x)[0, 1]) for x in rec[1:]]  # r = 0 dropped, as the tables
-    return {"skipped_seeds": skipped, "mean_abs_pearson": float(np.mean(pearson)) if pearson else None}
+    the work is visibly the real one (``_anchor_worker.cell``, which times older commits the same way)."""
+    return _anchor_worker.cell(env, algo, list(SEEDS[env] if seeds is None else seeds))
 
 
 def timed(cells, repeats: int = 3) -> list[dict]:
