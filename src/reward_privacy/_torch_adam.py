@@ -12,8 +12,8 @@ with FMA (capability AVX2 or AVX512) the elementwise kernels round as
 
 (``tests/planners/test_torch_adam.py`` checks each against torch on this machine, in float64 and in
 float32, where torch casts each scalar to float32 once). ``torch.sqrt`` is not IEEE-rounded on AVX512
-(SLEEF in float64; subnormal inputs in float32), so the square root stays a torch call between the
-two passes.
+(in float32 about 17% of normal inputs come out 1 ulp from the IEEE root, subnormal inputs get the
+IEEE root; float64 differs too), so the square root stays a torch call between the two passes.
 :func:`available` is False on other builds; callers then keep torch's ops.
 """
 

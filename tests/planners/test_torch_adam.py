@@ -61,3 +61,18 @@ def test_float32_moments_and_update_equal_torch_ops(n, rng):
         assert np.array_equal(m, tm.numpy()) and np.array_equal(v, tv.numpy()) and np.array_equal(p, tp.numpy())
     if n > 10000:
         assert np.any((v > 0) & (v < np.finfo(np.float32).tiny))
+
+
+def test_torch_float32_sqrt_is_off_ieee_on_normal_inputs(rng):
+    """Pins why the square root stays torch's: on this build's AVX512 kernels torch's float32 sqrt is
+    1 ulp from the IEEE root on a share of normal inputs (17% on the AMD EPYC that made the committed
+    tables); on subnormal inputs it is the IEEE root."""
+    if torch.backends.cpu.get_cpu_capability() != "AVX512":
+        pytest.skip("measured on torch's AVX512 kernels")
+    x = rng.uniform(1e-8, 1.0, 10**5).astype(np.float32)
+    got = torch.sqrt(torch.from_numpy(x)).numpy()
+    off = got != np.sqrt(x)
+    assert 0.05 < off.mean() < 0.5
+    assert np.abs(got.view(np.int32).astype(np.int64) - np.sqrt(x).view(np.int32)).max() == 1
+    sub = np.arange(1, 2**23, 8, dtype=np.uint32).view(np.float32)
+    assert np.array_equal(torch.sqrt(torch.from_numpy(sub)).numpy(), np.sqrt(sub))
