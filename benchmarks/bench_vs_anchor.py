@@ -13,9 +13,9 @@ not count the time the host takes the core away nor change with its clock. On th
 as much as the CPU seconds (1.1-1.7x between calls on a noisy day), so the noise is contention for the
 shared caches and memory, not the clock. The reference day's factor exists in CPU seconds only.
 
-The anchor is the commit whose cells the reference was measured against (``ANCHOR``, the fastest of
-its three runs per cell in ``ANCHOR_REFERENCE_DAY_CPU_S``; Four Rooms 9x9 on seeds 11 and 15, two
-runs). Its ``src/`` is extracted with ``git archive`` into a temporary folder; both trees run the same
+The anchor is the commit whose cells the reference was measured against (``ANCHOR``; both sides' runs
+were recorded with the reference, and ``REFERENCE_DAY_CPU_S`` holds the fastest of each: three runs
+per cell, two for Four Rooms 9x9 on seeds 11 and 15). Its ``src/`` is extracted with ``git archive`` into a temporary folder; both trees run the same
 harness (``_anchor_worker.py``), each in its own process with one thread, one call at a time,
 alternately (anchor then ours, then ours then anchor, ...), after a warm-up call each on the cell's first
 seed. Per cell every call is recorded, with two estimates of the anchor-over-ours factor: the fastest
