@@ -126,17 +126,21 @@ def measure(anchor_src: Path, ours_src: Path, repeats: int) -> list[dict]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5, help="timed calls per cell and side; the fastest is kept")
+    ap.add_argument("--repeats", type=int, default=5, help="timed calls per cell and side (the headline: the median ratio of adjacent pairs)")
     ap.add_argument("--anchor", default=ANCHOR, help="the anchor commit (the reference day's figures are its)")
     args = ap.parse_args()
     if args.repeats < 1:
         ap.error(f"--repeats: {args.repeats}; must be >= 1")
     if args.anchor != ANCHOR:
         ap.error(f"--anchor: {args.anchor!r}; the reference-day figures were measured against {ANCHOR} only")
+    got = subprocess.run(["git", "-C", str(ROOT), "archive", args.anchor, "src"], capture_output=True)
+    if got.returncode != 0:  # a shallow clone or a tarball has no such commit
+        print(f"--anchor: commit {args.anchor} is not in this checkout's git history "
+              f"({got.stderr.decode().strip()}); clone the repository with its history", file=sys.stderr)
+        return 2
+    archive = got.stdout
     speed_at_start = host_speed()
     with tempfile.TemporaryDirectory(prefix="anchor_") as tmp:
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.anchor, "src"], check=True,
-                                 capture_output=True).stdout
         subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
         rows = measure(Path(tmp) / "src", ROOT / "src", args.repeats)
     for r in rows:
