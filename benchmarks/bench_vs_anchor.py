@@ -10,8 +10,9 @@ moves with the host (the same code's cell took 2.9 to 5.8 CPU-s on different day
 a ratio of two measurements taken side by side. The anchor-over-ours factor is given twice: in CPU
 seconds, and in user-mode CPU cycles from the performance counters (``_anchor_worker.py``), which do
 not count the time the host takes the core away nor change with its clock. On this machine they spread
-as much as the CPU seconds (1.1-1.7x between calls on a noisy day), so the noise is contention for the
-shared caches and memory, not the clock. The reference day's factor exists in CPU seconds only.
+as much as the CPU seconds (1.1-1.7x between calls on a noisy day, at a constant rate per CPU second
+within a run), so the noise within a run is contention for the shared caches and memory. The reference
+day's factor exists in CPU seconds only.
 
 The anchor is the commit whose cells the reference was measured against (``ANCHOR``; both sides' runs
 were recorded with the reference, and ``REFERENCE_DAY_CPU_S`` holds the fastest of each: three runs
