@@ -267,12 +267,15 @@ def _softmax_slab(q, e, mxs, zs, Vn):  # pragma: no cover (compiled)
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
-def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pragma: no cover (compiled)
+def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out, k):  # pragma: no cover (compiled)
     """:func:`_occupancy_kernel` for at most 4 successors per (s, a) (``nxt``, ``prob`` padded to 4),
     with ``pi`` (H, A, S, B) (action slabs, for :func:`_softmax_slab`).
 
     The successor sums are written out (same order, so the same numbers); every inner loop is over b
-    or over a whole (s, b) slab, and exp is one flat pass over the step's (A, S, B) block.
+    or over a whole (s, b) slab, and exp is one flat pass over the step's (A, S, B) block. ``k`` = 3
+    when slot 3 of every row is padding (grid worlds with slip: at most 3 successors): its term
+    ``0 * V[sink] = +0`` is then dropped from the sums and its scatter into the sink skipped, the same
+    numbers (a sum that starts from ``0.0 + ...`` is never -0, so adding +0 leaves it unchanged).
     """
     S, B = r.shape
     n = S * B
@@ -292,6 +295,10 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
                 if last:
                     for b in range(B):
                         q[a, s, b] = r[s, b] + gamma * 0.0
+                elif k == 3:
+                    for b in range(B):
+                        acc = ((0.0 + p0 * Vn[j0, b]) + p1 * Vn[j1, b]) + p2 * Vn[j2, b]
+                        q[a, s, b] = r[s, b] + gamma * acc
                 else:
                     for b in range(B):
                         acc = (((0.0 + p0 * Vn[j0, b]) + p1 * Vn[j1, b]) + p2 * Vn[j2, b]) + p3 * Vn[j3, b]
@@ -314,12 +321,19 @@ def _occupancy_kernel4(nxt, prob, r, start, gamma, H, terms, A, pi, out):  # pra
                 row = s * A + a
                 j0, j1, j2, j3 = nxt[row, 0], nxt[row, 1], nxt[row, 2], nxt[row, 3]
                 p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
-                for b in range(B):
-                    x = d[s, b] * pt[a, s, b]
-                    dn[j0, b] += x * p0
-                    dn[j1, b] += x * p1
-                    dn[j2, b] += x * p2
-                    dn[j3, b] += x * p3
+                if k == 3:
+                    for b in range(B):
+                        x = d[s, b] * pt[a, s, b]
+                        dn[j0, b] += x * p0
+                        dn[j1, b] += x * p1
+                        dn[j2, b] += x * p2
+                else:
+                    for b in range(B):
+                        x = d[s, b] * pt[a, s, b]
+                        dn[j0, b] += x * p0
+                        dn[j1, b] += x * p1
+                        dn[j2, b] += x * p2
+                        dn[j3, b] += x * p3
         w *= gamma
         for s in range(S):
             for b in range(B):
@@ -442,6 +456,13 @@ def _padded_rows(csr: sp.csr_matrix, S: int, A: int, k_min: int = 4) -> tuple[np
     return nxt, prob, K
 
 
+def successor_slots(nxt: np.ndarray, n_states: int) -> int:
+    """Slots the unrolled kernels read of padded successor lists ``nxt`` (S*A, K) over ``n_states``
+    states: 3 where K is 4 and slot 3 of every row is padding (a sink row >= ``n_states``), else K."""
+    K = int(nxt.shape[1])
+    return 3 if K == 4 and bool(np.all(nxt[:, 3] >= n_states)) else K
+
+
 class LearnerOccupancy:
     """``occ(r (B, S)) -> (B, S)``: the learner's discounted state occupancy over ``terms`` steps.
 
@@ -479,6 +500,7 @@ class LearnerOccupancy:
         self.nxt, self.prob, K = _padded_rows(csr, S, A)
         self.start = np.ascontiguousarray(np.asarray(start, dtype=np.float64)[live_ix])
         self.dense = K > DENSE_K  # many successors per (s, a): BLAS products beat the successor lists
+        self.k_used = successor_slots(self.nxt, S)  # 3 where slot 3 is padding everywhere (the unrolled kernel)
         if self.dense and sp.issparse(P) and S * S * A * 8 > DENSE_MAX_BYTES:
             self.dense = False  # a sparse P too large to densify: the generic successor-list kernel
         if self.dense:
@@ -504,7 +526,8 @@ class LearnerOccupancy:
             _occupancy_kernel_dense(self.Pf, self.PfT, rT, self.start, self.gamma, self.H, self.terms, self.A, pi,
                                     out)
         elif slabs:
-            _occupancy_kernel4(self.nxt, self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out)
+            _occupancy_kernel4(self.nxt, self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out,
+                               self.k_used)
         else:
             _occupancy_kernel(np.where(self.nxt >= self.S, 0, self.nxt), self.prob, rT, self.start, self.gamma, self.H, self.terms, self.A, pi, out)
         full = np.zeros((B, self.S_all))
@@ -534,12 +557,14 @@ def padded_successors(P: np.ndarray | sp.csr_matrix, k_min: int = 4, n_actions: 
 
 
 @numba.njit(cache=CACHE, error_model="numpy")
-def hessian_kernel4(nxt, prob, pi, start, gamma):  # pragma: no cover (compiled)
+def hessian_kernel4(nxt, prob, pi, start, gamma, k=4):  # pragma: no cover (compiled)
     """Exact MCE-IRL dual Hessian by forward-mode differentiation, for at most 4 successors per (s, a).
 
     ``pi`` (H, S, A) the soft-optimal policy of theta; returns ``(D (S,), Hs (S, S))`` with
     ``D = sum_{t<H} gamma^t d_t`` and ``Hs[s, j] = dD(s)/dtheta(j)`` (the recursions of
-    ``mce_exact.dual_hessian``, tangents ``[s, j]`` with the direction j innermost).
+    ``mce_exact.dual_hessian``, tangents ``[s, j]`` with the direction j innermost). ``k`` =
+    :func:`successor_slots`: 3 drops the padding slot 3 (the same numbers, as in
+    :func:`_occupancy_kernel4`).
     """
     H, S, A = pi.shape
     dV = np.zeros((H + 1, S + 4, S))  # dV[t, s, j]; t = H and the sink rows stay 0
@@ -554,10 +579,16 @@ def hessian_kernel4(nxt, prob, pi, start, gamma):  # pragma: no cover (compiled)
                 j0, j1, j2, j3 = nxt[row, 0], nxt[row, 1], nxt[row, 2], nxt[row, 3]
                 p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
                 w = pi[t, s, a]
-                for j in range(S):
-                    acc = (((0.0 + p0 * dVn[j0, j]) + p1 * dVn[j1, j]) + p2 * dVn[j2, j]) + p3 * dVn[j3, j]
-                    dq = gamma * acc + (1.0 if j == s else 0.0)
-                    dv[j] += w * dq
+                if k == 3:
+                    for j in range(S):
+                        acc = ((0.0 + p0 * dVn[j0, j]) + p1 * dVn[j1, j]) + p2 * dVn[j2, j]
+                        dq = gamma * acc + (1.0 if j == s else 0.0)
+                        dv[j] += w * dq
+                else:
+                    for j in range(S):
+                        acc = (((0.0 + p0 * dVn[j0, j]) + p1 * dVn[j1, j]) + p2 * dVn[j2, j]) + p3 * dVn[j3, j]
+                        dq = gamma * acc + (1.0 if j == s else 0.0)
+                        dv[j] += w * dq
             for j in range(S):
                 dV[t, s, j] = dv[j]
     d = start.copy()
@@ -585,14 +616,23 @@ def hessian_kernel4(nxt, prob, pi, start, gamma):  # pragma: no cover (compiled)
                     j0, j1, j2, j3 = nxt[row, 0], nxt[row, 1], nxt[row, 2], nxt[row, 3]
                     p0, p1, p2, p3 = prob[row, 0], prob[row, 1], prob[row, 2], prob[row, 3]
                     w = pi[t, s, a]
-                    for j in range(S):
-                        acc = (((0.0 + p0 * dVn[j0, j]) + p1 * dVn[j1, j]) + p2 * dVn[j2, j]) + p3 * dVn[j3, j]
-                        dq = gamma * acc + (1.0 if j == s else 0.0)
-                        dsa = dd[s, j] * w + ds * (w * (dq - dV[t, s, j]))
-                        ddn[j0, j] += dsa * p0
-                        ddn[j1, j] += dsa * p1
-                        ddn[j2, j] += dsa * p2
-                        ddn[j3, j] += dsa * p3
+                    if k == 3:
+                        for j in range(S):
+                            acc = ((0.0 + p0 * dVn[j0, j]) + p1 * dVn[j1, j]) + p2 * dVn[j2, j]
+                            dq = gamma * acc + (1.0 if j == s else 0.0)
+                            dsa = dd[s, j] * w + ds * (w * (dq - dV[t, s, j]))
+                            ddn[j0, j] += dsa * p0
+                            ddn[j1, j] += dsa * p1
+                            ddn[j2, j] += dsa * p2
+                    else:
+                        for j in range(S):
+                            acc = (((0.0 + p0 * dVn[j0, j]) + p1 * dVn[j1, j]) + p2 * dVn[j2, j]) + p3 * dVn[j3, j]
+                            dq = gamma * acc + (1.0 if j == s else 0.0)
+                            dsa = dd[s, j] * w + ds * (w * (dq - dV[t, s, j]))
+                            ddn[j0, j] += dsa * p0
+                            ddn[j1, j] += dsa * p1
+                            ddn[j2, j] += dsa * p2
+                            ddn[j3, j] += dsa * p3
                     x = ds * w
                     dn[j0] += x * p0
                     dn[j1] += x * p1

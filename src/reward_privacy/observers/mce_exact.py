@@ -32,7 +32,7 @@ from .. import solvers
 from ..mdp import TabularMDP
 from ..progress import NullBar, bar
 from ..rollout import Trajectories
-from ._mce_kernel import hessian_kernel4, padded_successors
+from ._mce_kernel import hessian_kernel4, padded_successors, successor_slots
 from .base import ObserverResult, check_occupancy, demo_occupancy
 
 __all__ = ["DEFAULTS", "MAX_HESSIAN_BYTES", "METHODS", "check_hessian_budget", "dual", "dual_hessian", "fit",
@@ -96,7 +96,7 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
     th = np.asarray(theta, dtype=np.float64)
     vi = solvers.soft_vi(mdp, th, inverse_temperature=1.0)
     D, Hs = hessian_kernel4(nxt, prob, np.ascontiguousarray(vi.policy), np.ascontiguousarray(mdp.start),
-                            float(mdp.gamma))
+                            float(mdp.gamma), successor_slots(nxt, mdp.n_states))
     f = float(mdp.start @ vi.V[0] - th @ demo)
     return f, D - demo, 0.5 * (Hs + Hs.T)
 
