@@ -89,14 +89,14 @@ def dual_hessian(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) -> tuple[
     (:func:`check_hessian_budget`).
     """
     check_hessian_budget(mdp)
-    nxt, prob = _successors(mdp)
+    nxt, prob, slots = _successors(mdp)
     if nxt.shape[1] != 4:
         return _dual_hessian_numpy(mdp, theta, demo)
     # at most 4 successors per (s, a) (grid worlds): the compiled kernel, the same recursions (5x faster)
     th = np.asarray(theta, dtype=np.float64)
     vi = solvers.soft_vi(mdp, th, inverse_temperature=1.0)
     D, Hs = hessian_kernel4(nxt, prob, np.ascontiguousarray(vi.policy), np.ascontiguousarray(mdp.start),
-                            float(mdp.gamma), successor_slots(nxt, mdp.n_states))
+                            float(mdp.gamma), slots)
     f = float(mdp.start @ vi.V[0] - th @ demo)
     return f, D - demo, 0.5 * (Hs + Hs.T)
 
@@ -140,11 +140,13 @@ def _dual_hessian_numpy(mdp: TabularMDP, theta: np.ndarray, demo: np.ndarray) ->
 _SUCC: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _successors(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray]:
-    """The (cached) padded successor lists of ``mdp`` (:func:`padded_successors`)."""
+def _successors(mdp: TabularMDP) -> tuple[np.ndarray, np.ndarray, int]:
+    """The (cached) padded successor lists of ``mdp`` (:func:`padded_successors`) and the number of
+    slots the kernel reads (:func:`successor_slots`)."""
     out = _SUCC.get(mdp)
     if out is None:
-        out = _SUCC[mdp] = padded_successors(mdp.transitions, n_actions=mdp.n_actions)
+        nxt, prob = padded_successors(mdp.transitions, n_actions=mdp.n_actions)
+        out = _SUCC[mdp] = (nxt, prob, successor_slots(nxt, mdp.n_states))
     return out
 
 
