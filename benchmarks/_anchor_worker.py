@@ -1,7 +1,9 @@
 """One Table 3 cell per request, for ``bench_vs_anchor.py``: run with ``PYTHONPATH`` at either tree's
 ``src/`` (this checkout's or an older commit's), so the same harness times both.
 
-Protocol: one JSON object per line on standard input, ``{"env", "algo", "seeds"}``; one JSON object per
+Protocol: one JSON object per line on standard input, ``{"env", "algo", "seeds"}`` (with ``"floor":
+true``: the cell's pinned calls alone, ``_floor.py``, on this tree only: ``{"cpu_s", "wall_s",
+"run_iterations", "src"}``); one JSON object per
 line on standard output, ``{"cpu_s", "wall_s", "cycles", "instructions", "mean_abs_pearson",
 "skipped_seeds", "src"}``: the call's process CPU seconds, and the user-mode CPU cycles and
 instructions the kernel's performance counters saw (``perf_event_open``; ``null`` where the counters
@@ -64,29 +66,59 @@ def _read(fd: int | None) -> int | None:
     return None if fd is None else struct.unpack("q", os.read(fd, 8))[0]
 
 
+def plans(env: str, algo: str, seed: int):
+    """``(mdp, the 11 constraint points' plans)`` of one seed, or None where the seed is skipped."""
+    mdp = envs.make(env, seed)
+    ref = planners.reference(mdp)
+    grid = planners.constraint_grid(ref)
+    name = ALGOS[algo]
+    if name is None:
+        return mdp, planners.plan_grid(mdp, "meir", grid, ref=ref)
+    anti = anti_rewards.make(name, mdp, ref, rng=np.random.default_rng(seed))
+    try:
+        return mdp, planners.plan_grid(mdp, "mm", grid, ref=ref, anti_reward=anti, enforce_constraint=False, **MM_KW)
+    except SKIPPED:
+        return None
+
+
 def cell(env: str, algo: str, seeds: list[int]) -> dict:
     """Plan the 11 constraint points of each seed and fit MCE-IRL to each true occupancy."""
     pearson, skipped = [], []
     for seed in seeds:
-        mdp = envs.make(env, seed)
-        ref = planners.reference(mdp)
-        grid = planners.constraint_grid(ref)
-        name = ALGOS[algo]
-        if name is None:
-            res = planners.plan_grid(mdp, "meir", grid, ref=ref)
-        else:
-            anti = anti_rewards.make(name, mdp, ref, rng=np.random.default_rng(seed))
-            try:
-                res = planners.plan_grid(mdp, "mm", grid, ref=ref, anti_reward=anti, enforce_constraint=False,
-                                         **MM_KW)
-            except SKIPPED:
-                skipped.append(int(seed))
-                continue
+        got = plans(env, algo, seed)
+        if got is None:
+            skipped.append(int(seed))
+            continue
+        mdp, res = got
         occ = np.stack([r.state_occupancy for r in res])
         rec = mce_paper.fit_batch(mdp, occ, seeds=[seed] * len(res))
         R = mdp.state_reward
         pearson += [abs(np.corrcoef(R, x)[0, 1]) for x in rec[1:]]  # r = 0 dropped, as the tables
     return {"skipped_seeds": skipped, "mean_abs_pearson": float(np.mean(pearson)) if pearson else None}
+
+
+_FLOOR_SHAPES: dict = {}
+
+
+def floor(env: str, algo: str, seeds: list[int]) -> tuple[dict, float, float]:
+    """``(info, CPU-s, wall-s)`` of the cell's pinned calls replayed alone (``_floor.py``; this tree only).
+    The first request of a cell runs its fits once to learn their shapes, untimed."""
+    import _floor  # noqa: PLC0415  (benchmarks/_floor.py: the current tree's internals)
+
+    key = (env, algo, tuple(seeds))
+    if key not in _FLOOR_SHAPES:
+        shapes = []
+        for seed in seeds:
+            got = plans(env, algo, seed)
+            if got is not None:
+                mdp, res = got
+                shapes.append(_floor.fit_shape(mdp, np.stack([r.state_occupancy for r in res]), [seed] * len(res)))
+        _FLOOR_SHAPES[key] = shapes
+    shapes = _FLOOR_SHAPES[key]
+    c0, w0 = time.process_time(), time.perf_counter()
+    _floor.replay(shapes)
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    return {"run_iterations": int(sum(s.n_iter.sum() for s in shapes))}, cpu, wall
 
 
 def main() -> int:
@@ -96,6 +128,11 @@ def main() -> int:
         if not line.strip():
             break
         req = json.loads(line)
+        if req.get("floor"):
+            out, cpu, wall = floor(req["env"], req["algo"], [int(s) for s in req["seeds"]])
+            out.update(cpu_s=cpu, wall_s=wall, src=os.path.dirname(reward_privacy.__file__))
+            print(json.dumps(out), flush=True)
+            continue
         y0, i0 = _read(cycles), _read(instructions)
         c0, w0 = time.process_time(), time.perf_counter()
         out = cell(req["env"], req["algo"], [int(s) for s in req["seeds"]])

@@ -24,6 +24,13 @@ call of each side, and the median over the ``--repeats`` pairs of calls next to 
 host's slow spells last seconds to minutes, so a pair shares one; this is the headline figure). The two
 sides' mean |Pearson| must agree (the same work).
 
+For the cells whose time is the MCE-IRL fits (``FLOOR_CELLS``) each round also times the current tree's
+floor (``_floor.py``): the calls of the cell's fits whose bits the tables depend on and that only the
+libraries can compute with those bits (the kernel's BLAS products on a dense P, its exp / log
+polynomials, the reward net's products, Adam's square roots), replayed alone with the cell's shapes and
+iteration counts. ``max_chained_ratio`` is the chained ratio of a tree whose cell cost no more than its
+floor: an upper bound on what keeping the committed numbers allows.
+
 Run: ``.venv/bin/python benchmarks/bench_vs_anchor.py`` -> ``benchmarks/results/vs_anchor.json``
 (about 15 minutes at 5 repeats on a slow day; needs the git history).
 """
@@ -48,6 +55,8 @@ SEEDS = {"random_mdp": [9, 54, 105, 189, 202], "frozen_lake_5x5": [0, 3, 12, 39,
 # (env, algorithm) -> (the authors' CPU-s, the anchor's CPU-s): fastest runs, measured alternately that day
 REFERENCE_DAY_CPU_S = {("random_mdp", "meir"): (37.9, 3.83), ("random_mdp", "tau_kl"): (60.1, 5.65),
                        ("frozen_lake_5x5", "w1"): (80.5, 9.20), ("four_rooms_9x9", "meir"): (633.1, 41.7)}
+# cells whose time is the MCE-IRL fits: their floor (the pinned calls alone, _floor.py) is timed too
+FLOOR_CELLS = {("random_mdp", "meir"), ("random_mdp", "tau_kl"), ("four_rooms_9x9", "meir")}
 OUT = Path(__file__).resolve().parent / "results" / "vs_anchor.json"
 WORKER = Path(__file__).resolve().parent / "_anchor_worker.py"
 
@@ -69,8 +78,9 @@ class Worker:
         self.proc = subprocess.Popen([sys.executable, str(WORKER)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      text=True, env=env, cwd=str(ROOT))
 
-    def call(self, env: str, algo: str, seeds: list[int]) -> dict:
-        self.proc.stdin.write(json.dumps({"env": env, "algo": algo, "seeds": seeds}) + "\n")
+    def call(self, env: str, algo: str, seeds: list[int], floor: bool = False) -> dict:
+        req = {"env": env, "algo": algo, "seeds": seeds, **({"floor": True} if floor else {})}
+        self.proc.stdin.write(json.dumps(req) + "\n")
         self.proc.stdin.flush()
         line = self.proc.stdout.readline()
         if not line:
@@ -95,6 +105,8 @@ def measure(anchor_src: Path, ours_src: Path, repeats: int) -> list[dict]:
             for env, algo in REFERENCE_DAY_CPU_S:
                 for side in (("anchor", "ours") if k % 2 == 0 else ("ours", "anchor")):  # neither always first
                     calls[(env, algo)][side].append(sides[side].call(env, algo, SEEDS[env]))
+                if (env, algo) in FLOOR_CELLS:  # next to the pair in time
+                    calls[(env, algo)].setdefault("floor", []).append(sides["ours"].call(env, algo, SEEDS[env], True))
     finally:
         for w in sides.values():
             w.close()
@@ -121,8 +133,21 @@ def measure(anchor_src: Path, ours_src: Path, repeats: int) -> list[dict]:
                         "cycles_runs": [c["cycles"] for c in o], "anchor_instructions": a[-1]["instructions"],
                         "instructions": o[-1]["instructions"], "speedup_over_anchor_cycles": ya / yo,
                         "chained_ratio_cycles": chained_ratio(authors, anchor_day, ya, yo)})
+        if "floor" in calls[(env, algo)]:
+            row.update(floor_row(authors, anchor_day, a, o, calls[(env, algo)]["floor"]))
         rows.append(row)
     return rows
+
+
+def floor_row(authors: float, anchor_day: float, a: list[dict], o: list[dict], f: list[dict]) -> dict:
+    """The floor's entries of a cell's row: its CPU-s per round, its share of ours (median of the rounds)
+    and the highest chained ratio a bit-identical tree could reach if everything but the floor cost
+    nothing (the median over rounds of anchor / floor, each round's calls next to each other in time)."""
+    anchor_over_floor = [x["cpu_s"] / y["cpu_s"] for x, y in zip(a, f)]
+    return {"floor_cpu_s_runs": [c["cpu_s"] for c in f], "floor_run_iterations": f[-1]["run_iterations"],
+            "floor_share_of_ours": float(np.median([y["cpu_s"] / x["cpu_s"] for x, y in zip(o, f)])),
+            "anchor_over_floor_paired": anchor_over_floor,
+            "max_chained_ratio": chained_ratio(authors, anchor_day, float(np.median(anchor_over_floor)), 1.0)}
 
 
 def main() -> int:
@@ -152,12 +177,17 @@ def main() -> int:
               f"(x{r['speedup_over_anchor']:.2f}, paired median x{r['speedup_over_anchor_median']:.2f}; authors "
               f"x{r['chained_ratio']:.1f} chained, x{r['chained_ratio_median']:.1f} by the median, "
               f"x{r['direct_ratio']:.1f} direct){cyc}")
+        if "max_chained_ratio" in r:
+            print(f"{'':24s} floor (pinned calls alone) {min(r['floor_cpu_s_runs']):7.2f} CPU-s, "
+                  f"{r['floor_share_of_ours']:.0%} of ours: at most x{r['max_chained_ratio']:.1f} chained")
     out = {"cells": rows, "anchor": args.anchor, "repeats": args.repeats,
            "min_chained_ratio": min(r["chained_ratio"] for r in rows),
            "min_chained_ratio_median": min(r["chained_ratio_median"] for r in rows),
            "min_chained_ratio_cycles": (min(r["chained_ratio_cycles"] for r in rows)
                                         if all("cycles" in r for r in rows) else None),
-           "min_direct_ratio": min(r["direct_ratio"] for r in rows), "host_speed_at_start": speed_at_start}
+           "min_direct_ratio": min(r["direct_ratio"] for r in rows),
+           "min_max_chained_ratio": min((r["max_chained_ratio"] for r in rows if "max_chained_ratio" in r), default=None),
+           "host_speed_at_start": speed_at_start}
     write_json(OUT, out, __file__)
     print(f"min chained ratio x{out['min_chained_ratio']:.1f} (fastest CPU-s), "
           f"x{out['min_chained_ratio_median']:.1f} (median of paired CPU-s ratios), "

@@ -165,7 +165,9 @@ def cyber_mtd(version: int, *, noise: float = NOISE, weights: tuple[float, float
         P = np.broadcast_to(base, (S, A, S)).copy()
         s_idx, a_idx = np.meshgrid(np.arange(S), np.arange(A), indexing="ij")
         P[s_idx, a_idx, land] += residual[a_idx]
-        v = np.dot(_column_normalised(netw), w)
+        F = _column_normalised(netw)
+        # one dot product per row, as the code's loop: BLAS's matrix-vector product rounds differently on AVX2
+        v = np.array([np.dot(F[i], w) for i in range(F.shape[0])])
         delta = rs.random_sample(S // 2) / 5
     R = np.repeat(v, 2)
     R[0::2] -= delta
