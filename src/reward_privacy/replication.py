@@ -3,6 +3,9 @@
 - ``cell_table``: every published cell of Tables 1, 3 and 4 (``paper_tables/table*_*.csv``, long format
   ``env, algorithm, metric, mean, ci_low, ci_high, n_seeds, paper``) as paper value against ours, with a
   verdict (``classify``).
+- ``compare_runs``: two runs tables (``paper_tables/runs_*.csv``, long format ``env, algorithm, observer,
+  seed, r, metric, value``), such as one host's against another's, value by value per env x observer x
+  metric.
 - ``observer_strength_table``: the strength experiment's summary (``results/aggregate/strength_summary.csv``)
   as one row per env x algorithm x observer.
 
@@ -22,6 +25,7 @@ import os
 from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 __all__ = [
@@ -36,6 +40,7 @@ __all__ = [
     "cell_id",
     "cell_table",
     "classify",
+    "compare_runs",
     "observer_strength_markdown",
     "observer_strength_table",
     "read_deviations",
@@ -92,6 +97,27 @@ def read_tables(paths: Mapping[str, str | os.PathLike] | Sequence[str | os.PathL
     if not frames:
         raise ValueError("read_tables: no table given")
     return pd.concat(frames, ignore_index=True)
+
+
+RUN_KEYS = ["env", "algorithm", "observer", "seed", "r", "metric"]
+
+
+def compare_runs(a: pd.DataFrame, b: pd.DataFrame, by: Sequence[str] = ("env", "observer", "metric")) -> pd.DataFrame:
+    """Per group of ``by``: ``n`` (runs present in both, NaN in both counted equal), ``n_equal`` (the same
+    float, bit for bit), ``max_abs_diff`` and ``median_abs_diff`` of ``a.value - b.value`` (NaN where one
+    side is NaN and the other not: ``n_nan_mismatch``). Runs tables in long format (:data:`RUN_KEYS`)."""
+    missing = [c for c in [*RUN_KEYS, "value"] if c not in a.columns or c not in b.columns]
+    if missing:
+        raise ValueError(f"compare_runs: columns {missing} missing; expected {[*RUN_KEYS, 'value']}")
+    m = a[[*RUN_KEYS, "value"]].merge(b[[*RUN_KEYS, "value"]], on=RUN_KEYS, suffixes=("_a", "_b"))
+    va, vb = m["value_a"].to_numpy(float), m["value_b"].to_numpy(float)
+    both_nan = np.isnan(va) & np.isnan(vb)
+    m["equal"] = (va == vb) | both_nan
+    m["nan_mismatch"] = np.isnan(va) != np.isnan(vb)
+    m["abs_diff"] = np.where(both_nan, 0.0, np.abs(va - vb))
+    g = m.groupby(list(by), sort=True)
+    return pd.DataFrame({"n": g.size(), "n_equal": g["equal"].sum(), "n_nan_mismatch": g["nan_mismatch"].sum(),
+                         "max_abs_diff": g["abs_diff"].max(), "median_abs_diff": g["abs_diff"].median()}).reset_index()
 
 
 def read_deviations(path: str | os.PathLike | None) -> dict[str, str]:

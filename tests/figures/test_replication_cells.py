@@ -143,3 +143,25 @@ def test_observer_strength_table_empty_summary():
     s = pd.DataFrame(columns=["env", "algorithm", "observer", "metric", "mean", "ci_low", "ci_high", "n_seeds"])
     t = replication.observer_strength_table(s)
     assert t.empty and "fit_converged" in t.columns
+
+
+def _runs(values):
+    return pd.DataFrame([{"env": e, "algorithm": "meir", "observer": o, "seed": 0, "r": r, "metric": "pearson",
+                          "value": v} for (e, o, r), v in values.items()])
+
+
+def test_compare_runs_counts_bit_equal_values_and_the_largest_difference() -> None:
+    from reward_privacy.replication import compare_runs
+
+    a = _runs({("fl", "mce", 0.1): 0.5, ("fl", "mce", 0.2): 0.25, ("fl", "mce", 0.3): float("nan"),
+               ("fr", "mce", 0.1): 0.1, ("fr", "mce", 0.2): 1.0})
+    b = _runs({("fl", "mce", 0.1): 0.5, ("fl", "mce", 0.2): 0.25 + 2**-54, ("fl", "mce", 0.3): float("nan"),
+               ("fr", "mce", 0.1): 0.4, ("fr", "mce", 0.2): float("nan"), ("fr", "mce", 0.9): 7.0})  # 0.9: b only
+    got = compare_runs(a, b).set_index("env")
+    assert got.loc["fl", "n"] == 3 and got.loc["fl", "n_equal"] == 2  # one ulp is not equal; NaN == NaN
+    assert got.loc["fl", "max_abs_diff"] == 2**-54
+    assert got.loc["fr", "n"] == 2 and got.loc["fr", "n_equal"] == 0 and got.loc["fr", "n_nan_mismatch"] == 1
+    assert got.loc["fr", "max_abs_diff"] == pytest.approx(0.3)  # the NaN mismatch is counted, not a number
+    assert compare_runs(a, a)["n_equal"].tolist() == compare_runs(a, a)["n"].tolist()
+    with pytest.raises(ValueError, match="value"):
+        compare_runs(a.drop(columns="value"), b)

@@ -1,0 +1,60 @@
+"""Two paper runs' per-run values side by side (``replication.compare_runs``), such as the committed
+``paper_tables/`` against a ``make reproduce`` on another host, and which claim verdicts differ.
+
+Run: ``.venv/bin/python benchmarks/compare_hosts.py OTHER/paper_tables [--base paper_tables]``; prints a
+Markdown table per runs file (env x observer x metric: runs in both, bit-equal, largest difference)
+and the claims whose verdict differs. Not a benchmark (writes nothing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from reward_privacy.replication import compare_runs
+
+RUNS = ("runs_mce.csv", "runs_anti_rewards.csv", "runs_strength.csv", "runs_dqfn.csv")
+
+
+def _verdicts(path: Path) -> dict[str, str]:
+    """``claims.json``'s verdicts: ``C1`` -> the claim's, ``C1 per_env four_rooms_9x9`` -> each part's."""
+    out = {}
+    for cid, c in json.loads(path.read_text()).items():
+        out[cid] = str(c.get("verdict"))
+        for part in ("per_env", "per_observer", "per_part"):
+            out.update({f"{cid} {part} {k}": str(v) for k, v in (c.get(part) or {}).items()})
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("other", type=Path, help="the other run's paper_tables/")
+    ap.add_argument("--base", type=Path, default=Path("paper_tables"), help="the base run's paper_tables/")
+    ap.add_argument("--metrics", nargs="*", default=["pearson", "epic", "entropy", "lam", "fit_n_iter"])
+    args = ap.parse_args()
+    for name in RUNS:
+        a, b = args.base / name, args.other / name
+        if not (a.exists() and b.exists()):
+            print(f"{name}: not in both runs")
+            continue
+        ra, rb = pd.read_csv(a), pd.read_csv(b)
+        if "observer" not in ra.columns:  # runs_dqfn: one observer, keyed by method
+            continue
+        got = compare_runs(ra[ra.metric.isin(args.metrics)], rb[rb.metric.isin(args.metrics)])
+        print(f"\n## {name}\n")
+        print(got.to_markdown(index=False, floatfmt=".3g"))
+    ca, cb = args.base / "claims.json", args.other / "claims.json"
+    if ca.exists() and cb.exists():
+        va, vb = _verdicts(ca), _verdicts(cb)
+        diff = {k: (va.get(k), vb.get(k)) for k in sorted(set(va) | set(vb)) if va.get(k) != vb.get(k)}
+        print(f"\n## claims: {len(va)} verdicts (claims and their parts) in the base, {len(diff)} differ\n")
+        for k, (x, y) in diff.items():
+            print(f"- {k}: {x} -> {y}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
