@@ -14,9 +14,17 @@ from pathlib import Path
 
 import pandas as pd
 
-from reward_privacy.replication import compare_runs
+from reward_privacy.replication import TABLES, compare_cells, compare_runs
 
 RUNS = ("runs_mce.csv", "runs_anti_rewards.csv", "runs_strength.csv", "runs_dqfn.csv")
+
+
+def _find(folder: Path, name: str) -> Path | None:
+    """``folder/name``, or its gzipped copy ``name.gz`` (pandas reads either)."""
+    for p in (folder / name, folder / f"{name}.gz"):
+        if p.exists():
+            return p
+    return None
 
 
 def _verdicts(path: Path) -> dict[str, str]:
@@ -36,8 +44,8 @@ def main() -> int:
     ap.add_argument("--metrics", nargs="*", default=["pearson", "epic", "entropy", "lam", "fit_n_iter"])
     args = ap.parse_args()
     for name in RUNS:
-        a, b = args.base / name, args.other / name
-        if not (a.exists() and b.exists()):
+        a, b = _find(args.base, name), _find(args.other, name)
+        if a is None or b is None:
             print(f"{name}: not in both runs")
             continue
         ra, rb = pd.read_csv(a), pd.read_csv(b)
@@ -46,6 +54,18 @@ def main() -> int:
         got = compare_runs(ra[ra.metric.isin(args.metrics)], rb[rb.metric.isin(args.metrics)])
         print(f"\n## {name}\n")
         print(got.to_markdown(index=False, floatfmt=".3g"))
+    cells = []
+    for t in TABLES:
+        a, b = _find(args.base, f"{t}.csv"), _find(args.other, f"{t}.csv")
+        if a is not None and b is not None:
+            cells.append(compare_cells(pd.read_csv(a), pd.read_csv(b)).assign(table=t))
+    if cells:
+        c = pd.concat(cells, ignore_index=True)
+        print("\n## published cells (mean over seeds)\n")
+        print(c.groupby("table").agg(cells=("diff", "size"), equal=("diff", lambda d: int((d == 0).sum())),
+                                     max_abs_diff=("diff", lambda d: d.abs().max()),
+                                     within_base=("within_a", "sum"), within_other=("within_b", "sum"),
+                                     flips=("flip", "sum")).reset_index().to_markdown(index=False, floatfmt=".3g"))
     ca, cb = args.base / "claims.json", args.other / "claims.json"
     if ca.exists() and cb.exists():
         va, vb = _verdicts(ca), _verdicts(cb)

@@ -40,6 +40,7 @@ __all__ = [
     "cell_id",
     "cell_table",
     "classify",
+    "compare_cells",
     "compare_runs",
     "observer_strength_markdown",
     "observer_strength_table",
@@ -118,6 +119,20 @@ def compare_runs(a: pd.DataFrame, b: pd.DataFrame, by: Sequence[str] = ("env", "
     g = m.groupby(list(by), sort=True)
     return pd.DataFrame({"n": g.size(), "n_equal": g["equal"].sum(), "n_nan_mismatch": g["nan_mismatch"].sum(),
                          "max_abs_diff": g["abs_diff"].max(), "median_abs_diff": g["abs_diff"].median()}).reset_index()
+
+
+def compare_cells(a: pd.DataFrame, b: pd.DataFrame) -> pd.DataFrame:
+    """Two runs' table cells (``table*_*.csv``) side by side: ``diff`` of the means, whether each lies
+    within the replication tolerance of the published value, and ``flip`` where exactly one does."""
+    keys = [c for c in a.columns if c not in ("mean", "ci_low", "ci_high", "n_seeds", "paper")]
+    m = a.merge(b, on=keys, suffixes=("_a", "_b"))
+    tol = m["metric"].map(TOLERANCE)
+    has = m["paper_a"].notna() & tol.notna()
+    m["diff"] = m["mean_b"] - m["mean_a"]
+    m["within_a"] = has & ((m["mean_a"] - m["paper_a"]).abs() <= tol)
+    m["within_b"] = has & ((m["mean_b"] - m["paper_a"]).abs() <= tol)
+    m["flip"] = m["within_a"] != m["within_b"]
+    return m
 
 
 def read_deviations(path: str | os.PathLike | None) -> dict[str, str]:

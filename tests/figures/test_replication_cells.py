@@ -165,3 +165,18 @@ def test_compare_runs_counts_bit_equal_values_and_the_largest_difference() -> No
     assert compare_runs(a, a)["n_equal"].tolist() == compare_runs(a, a)["n"].tolist()
     with pytest.raises(ValueError, match="value"):
         compare_runs(a.drop(columns="value"), b)
+
+
+def test_compare_cells_flags_a_cell_that_crosses_the_tolerance_band() -> None:
+    from reward_privacy.replication import TOLERANCE, compare_cells
+
+    tol = TOLERANCE["pearson"]
+    row = {"env": "fl", "algorithm": "meir", "ci_low": 0.0, "ci_high": 1.0, "n_seeds": 5, "paper": 0.5}
+    a = pd.DataFrame([{**row, "metric": "pearson", "mean": 0.5 + tol - 0.01},
+                      {**row, "metric": "epic", "mean": 0.5}, {**row, "metric": "rollout", "mean": 0.9}])
+    b = a.assign(mean=[0.5 + tol + 0.01, 0.5, 0.2])
+    got = compare_cells(a, b).set_index("metric")
+    assert got.loc["pearson", "flip"] and got.loc["pearson", "within_a"] and not got.loc["pearson", "within_b"]
+    assert not got.loc["epic", "flip"] and got.loc["epic", "diff"] == 0.0
+    assert not got.loc["rollout", "within_a"] and not got.loc["rollout", "flip"]  # no tolerance: never within
+    assert got.loc["pearson", "diff"] == pytest.approx(0.02)
