@@ -30,7 +30,7 @@ def test_versions_mix_two_to_four_networks():
     assert set(cm.version_configs(0)[1].tolist()) == {0, 1, 2, 7}
 
 
-@pytest.mark.parametrize("version", [0, 2, 9])
+@pytest.mark.parametrize("version", range(10))  # every version: the bits must not depend on the host's BLAS
 def test_code_mdp_equals_the_literal_global_stream_procedure(version):
     with ref.global_numpy_state_kept():
         P, R = ref.cyber_mtd(cm.config_data(), version)
