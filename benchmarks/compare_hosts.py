@@ -9,12 +9,11 @@ and the claims whose verdict differs. Not a benchmark (writes nothing).
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import pandas as pd
 
-from reward_privacy.replication import TABLES, compare_cells, compare_runs
+from reward_privacy.replication import TABLES, claim_verdicts, compare_cells, compare_runs
 
 RUNS = ("runs_mce.csv", "runs_anti_rewards.csv", "runs_strength.csv", "runs_dqfn.csv")
 
@@ -25,16 +24,6 @@ def _find(folder: Path, name: str) -> Path | None:
         if p.exists():
             return p
     return None
-
-
-def _verdicts(path: Path) -> dict[str, str]:
-    """``claims.json``'s verdicts: ``C1`` -> the claim's, ``C1 per_env four_rooms_9x9`` -> each part's."""
-    out = {}
-    for cid, c in json.loads(path.read_text()).items():
-        out[cid] = str(c.get("verdict"))
-        for part in ("per_env", "per_observer", "per_part"):
-            out.update({f"{cid} {part} {k}": str(v) for k, v in (c.get(part) or {}).items()})
-    return out
 
 
 def main() -> int:
@@ -68,7 +57,7 @@ def main() -> int:
                                      flips=("flip", "sum")).reset_index().to_markdown(index=False, floatfmt=".3g"))
     ca, cb = args.base / "claims.json", args.other / "claims.json"
     if ca.exists() and cb.exists():
-        va, vb = _verdicts(ca), _verdicts(cb)
+        va, vb = claim_verdicts(ca), claim_verdicts(cb)
         diff = {k: (va.get(k), vb.get(k)) for k in sorted(set(va) | set(vb)) if va.get(k) != vb.get(k)}
         print(f"\n## claims: {len(va)} verdicts (claims and their parts) in the base, {len(diff)} differ\n")
         for k, (x, y) in diff.items():

@@ -20,6 +20,7 @@ Verdicts, in order of precedence:
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from collections.abc import Collection, Mapping, Sequence
@@ -39,6 +40,7 @@ __all__ = [
     "VERDICT_LABELS",
     "cell_id",
     "cell_table",
+    "claim_verdicts",
     "classify",
     "compare_cells",
     "compare_runs",
@@ -119,6 +121,17 @@ def compare_runs(a: pd.DataFrame, b: pd.DataFrame, by: Sequence[str] = ("env", "
     g = m.groupby(list(by), sort=True)
     return pd.DataFrame({"n": g.size(), "n_equal": g["equal"].sum(), "n_nan_mismatch": g["nan_mismatch"].sum(),
                          "max_abs_diff": g["abs_diff"].max(), "median_abs_diff": g["abs_diff"].median()}).reset_index()
+
+
+def claim_verdicts(path: str | os.PathLike) -> dict[str, str]:
+    """``claims.json``'s verdicts, flat: ``"C1"`` -> the claim's, ``"C1 per_env four_rooms_9x9"`` -> each
+    part's (``per_env``, ``per_observer``, ``per_part``)."""
+    out = {}
+    for cid, c in json.loads(Path(path).read_text()).items():
+        out[cid] = str(c.get("verdict"))
+        for part in ("per_env", "per_observer", "per_part"):
+            out.update({f"{cid} {part} {k}": str(v) for k, v in (c.get(part) or {}).items()})
+    return out
 
 
 def compare_cells(a: pd.DataFrame, b: pd.DataFrame) -> pd.DataFrame:

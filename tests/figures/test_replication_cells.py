@@ -180,3 +180,14 @@ def test_compare_cells_flags_a_cell_that_crosses_the_tolerance_band() -> None:
     assert not got.loc["epic", "flip"] and got.loc["epic", "diff"] == 0.0
     assert not got.loc["rollout", "within_a"] and not got.loc["rollout", "flip"]  # no tolerance: never within
     assert got.loc["pearson", "diff"] == pytest.approx(0.02)
+
+
+def test_claim_verdicts_flattens_each_claim_and_its_parts(tmp_path: Path) -> None:
+    import json
+
+    from reward_privacy.replication import claim_verdicts
+
+    p = tmp_path / "claims.json"
+    p.write_text(json.dumps({"C1": {"verdict": "fails", "per_env": {"fl": "holds", "fr": "fails"}, "per_observer": {}},
+                             "C2": {"verdict": "holds"}}))
+    assert claim_verdicts(p) == {"C1": "fails", "C1 per_env fl": "holds", "C1 per_env fr": "fails", "C2": "holds"}

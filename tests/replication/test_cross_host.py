@@ -4,19 +4,14 @@ tolerance band and no claim verdict changes (docs/DESIGN.md, the host notes)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pandas as pd
 
-from reward_privacy.replication import TABLES, compare_cells, compare_runs
+from reward_privacy.replication import TABLES, claim_verdicts, compare_cells, compare_runs
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE, AVX2 = ROOT / "paper_tables", ROOT / "docs" / "hosts" / "avx2"
-
-
-def _verdicts(path: Path) -> dict[str, object]:
-    return {k: (c["verdict"], c.get("per_env"), c.get("per_observer")) for k, c in json.loads(path.read_text()).items()}
 
 
 def test_the_avx2_run_is_another_host_of_the_same_code() -> None:
@@ -32,4 +27,5 @@ def test_no_published_cell_and_no_claim_verdict_moves_with_the_host() -> None:
         cells = compare_cells(pd.read_csv(BASE / f"{t}.csv"), pd.read_csv(AVX2 / f"{t}.csv"))
         assert len(cells) > 0 and not cells["flip"].any(), cells.loc[cells["flip"], ["env", "algorithm", "metric"]]
         assert cells["diff"].abs().max() < 0.06, t
-    assert _verdicts(BASE / "claims.json") == _verdicts(AVX2 / "claims.json")
+    base = claim_verdicts(BASE / "claims.json")
+    assert len(base) > 100 and base == claim_verdicts(AVX2 / "claims.json")
